@@ -1,0 +1,169 @@
+"""Quasi-steady blade-element aerodynamics as pure, vectorised functions.
+
+These are the physics the Drake :class:`~flight_systems.aerodynamics.BladeElementAerodynamics`
+system wraps and the batch analysis calls directly, so both give the same numbers.
+
+Per element e (all vectors in the world frame W, arrays shaped ``(..., N, 3)``):
+
+- ``u``: velocity of the element's reference point (on the pitch axis, mid-chord, x̂0 =
+  0.5) relative to still air [m/s]; ``a`` its acceleration [m/s²]
+- ``chord``: unit chord vector ĉ, midline → leading edge
+- ``normal``: unit wing normal n̂; ``ŝ = n̂ × ĉ`` completes the right-handed triad
+  (ĉ, ŝ, n̂). Only the velocity in the section plane (normal to ŝ) loads the element.
+- signed angle of attack α = atan2(−u·n̂, u·ĉ) (positive: air meets the −n̂ side)
+- ``omega``: rate of change of α due to wing rotation, ω_e = −w·ŝ + (r/R) θ̇_twist
+  (Ingersoll & Lentink 2018, Eqn A4e) [rad/s]
+
+Forces on the element (Ingersoll & Lentink 2018):
+
+- translational lift, Eqn A4a:  F_L = ½ ρ c |u|² C_L(α) Δr · (û × ŝ)
+- translational profile drag, Eqn A4b:  F_D = ½ ρ c |u|² C_D,prof(α) Δr · (−û)
+- rotational force, Eqns A4c–d:  F_R = C_r ρ ω_e c² |u| Δr · n̂,  C_r = π(0.75 − x̂0)
+- added mass, Eqn A4f:  F_A = (ρπc²/4) [(u·a)/|u| sin α + |u| ω_e cos α] Δr · n̂
+
+and the aerodynamic power each takes from the wing, P = −u·F (Eqns A5a, A5c–d).
+At stroke reversal (|u| → 0) the flow direction û is taken as its limit, the direction
+of the element's acceleration, so α and the added-mass term stay continuous and no
+division produces NaN; lift, drag and rotational force vanish with |u|.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .coefficients import CoefficientModel
+
+#: Speeds below this are treated as exactly zero in the divisions [m/s].
+SPEED_FLOOR = 1e-12
+
+
+def rotational_force_coefficient(rotation_axis: float) -> float:
+    """C_r = π (0.75 − x̂0) (Ingersoll & Lentink 2018, Eqn A4d).
+
+    rotation_axis: chordwise position of the pitch axis from the leading edge over chord x̂0 [-]
+    """
+    return float(np.pi * (0.75 - rotation_axis))
+
+
+def dot(a, b):
+    """Row-wise dot product over the last axis (faster than np.einsum for 3-vectors)."""
+    return a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1] + a[..., 2] * b[..., 2]
+
+
+def cross(a, b):
+    """Row-wise cross product over the last axis (avoids np.cross overhead)."""
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack((a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0), axis=-1)
+
+
+@dataclass
+class ElementLoads:
+    """Forces on every element, and the aerodynamic power of each kind.
+
+    lift, drag, rotational, added_mass: forces F_*, shape (..., N, 3) [N]
+    alpha: signed angle of attack, shape (..., N) [rad]
+    speed: |u| in the section plane, shape (..., N) [m/s]
+    u: section-plane velocity, shape (..., N, 3) [m/s]
+    """
+
+    lift: np.ndarray
+    drag: np.ndarray
+    rotational: np.ndarray
+    added_mass: np.ndarray
+    alpha: np.ndarray
+    speed: np.ndarray
+    u: np.ndarray
+
+    @property
+    def total(self) -> np.ndarray:
+        return self.lift + self.drag + self.rotational + self.added_mass
+
+    def power(self, force: np.ndarray) -> np.ndarray:
+        """Power taken from the wing by ``force`` summed over elements, −Σ u·F [W], shape (...)."""
+        return -np.sum(dot(self.u, force), axis=-1)
+
+
+def element_loads(*, u, a, chord, normal, omega, chord_length, width,
+                  coefficients: CoefficientModel, air_density: float,
+                  rotational_coefficient: float) -> ElementLoads:
+    """Quasi-steady loads on blade elements (Ingersoll & Lentink 2018, Eqns A4a–f).
+
+    u, a: element velocity [m/s] and acceleration [m/s²], shape (..., N, 3)
+    chord, normal: unit chord (to the leading edge) and wing normal, shape (..., N, 3)
+    omega: rotation rate of the element about its span, in the sense of increasing α [rad/s], (..., N)
+    chord_length, width: element chord c and width Δr, shape (N,) [m]
+    coefficients: C_L(α), C_D(α) model
+    air_density: ρ [kg/m³]
+    rotational_coefficient: C_r [-]
+    """
+    span = cross(normal, chord)
+    u = u - dot(u, span)[..., None] * span
+    a_sec = a - dot(a, span)[..., None] * span
+    speed = np.sqrt(dot(u, u))
+    moving = speed > SPEED_FLOOR
+    inv_speed = np.where(moving, 1.0 / np.where(moving, speed, 1.0), 0.0)
+    # At rest (stroke reversal) the element is about to move along its acceleration, so the
+    # flow direction there is the limit of û: â. This keeps α and the added-mass term
+    # continuous through reversal instead of zeroing them.
+    accel = np.sqrt(dot(a_sec, a_sec))
+    inv_accel = np.where(accel > 0.0, 1.0 / np.where(accel > 0.0, accel, 1.0), 0.0)
+    u_hat = np.where(moving[..., None], u * inv_speed[..., None], a_sec * inv_accel[..., None])
+    sin_a = -dot(u_hat, normal)
+    cos_a = dot(u_hat, chord)
+    alpha = np.arctan2(sin_a, cos_a)
+
+    q = 0.5 * air_density * chord_length * width * speed ** 2  # ½ ρ c |u|² Δr
+    lift_dir = cross(u_hat, span)
+    lift = (q * coefficients.lift(alpha))[..., None] * lift_dir
+    drag = (-q * coefficients.drag(alpha))[..., None] * u_hat
+    rot = (rotational_coefficient * air_density * chord_length ** 2 * width * speed * omega)
+    rotational = rot[..., None] * normal
+    tangential_accel = dot(u_hat, a)
+    am = (air_density * np.pi * chord_length ** 2 / 4.0 * width
+          * (tangential_accel * sin_a + speed * omega * cos_a))
+    added_mass = am[..., None] * normal
+    return ElementLoads(lift=lift, drag=drag, rotational=rotational, added_mass=added_mass,
+                        alpha=alpha, speed=speed, u=u)
+
+
+def induced_drag(loads: ElementLoads, chord_length, width, induced_power,
+                 speed_floor: float = 0.0) -> np.ndarray:
+    """Induced-drag forces that take ``induced_power`` from one wing, shape (..., N, 3) [N].
+
+    Actuator-disk theory gives only the wing's induced power P_I (Eqn A5b); the paper
+    does not resolve its force. We apply it as a drag along −û on each element in
+    proportion to the element's dynamic pressure, F_e = k c_e |u_e|² Δr (−û_e) with
+    k = P_I / max(Σ c |u|³ Δr, S u_f³), so that −Σ u·F = P_I exactly whenever the
+    wing's cubic-mean speed exceeds the floor u_f, and the shoulder torque carries the
+    induced torque of Eqn A8i. For the harmonic stroke with the A9b force trace both P_I
+    and Σ c|u|³Δr vanish as |sin³ 2πft|, so k stays finite with u_f = 0. A force trace
+    that is not zero while the wing is at rest (the model's own vertical force, which has
+    rotational and added-mass parts at reversal) makes Eqn A8i singular; the floor u_f
+    then caps the force and the applied power falls short of P_I near reversal only (the
+    paper removes the same singularity by interpolation, Eqn A8i).
+
+    induced_power: P_I of this wing, shape (...) [W]
+    speed_floor: u_f [m/s], >= 0
+    """
+    weight = chord_length * width * loads.speed ** 3
+    total = np.maximum(np.sum(weight, axis=-1),
+                       np.sum(chord_length * width) * speed_floor ** 3)
+    ok = total > 0.0
+    k = np.where(ok, induced_power / np.where(ok, total, 1.0), 0.0)
+    return -(k[..., None] * chord_length * width * loads.speed)[..., None] * loads.u
+
+
+def induced_power(vertical_force, *, air_density: float, disk_area: float,
+                  spatial_cost_factor: float) -> np.ndarray:
+    """Instantaneous induced power of both wings by actuator-disk theory,
+    P_I = κσ √(1/(2ρA)) |F|^1.5 (Ingersoll & Lentink 2018, Eqn A5b; |·| as in A9c) [W].
+
+    vertical_force: F(t), the wings' vertical aerodynamic force [N]
+    air_density: ρ [kg/m³]; disk_area: swept actuator-disk area A of both wings [m²]
+    spatial_cost_factor: κσ [-]
+    """
+    f = np.abs(np.asarray(vertical_force, dtype=float))
+    return spatial_cost_factor * np.sqrt(1.0 / (2.0 * air_density * disk_area)) * f ** 1.5

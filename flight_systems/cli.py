@@ -1,0 +1,211 @@
+"""Command-line interface: ``flight-systems hover``.
+
+A thin wrapper over :func:`flight_systems.hover.analyze_hover` (and the Diagram path with
+``--diagram``). Bad input prints one line naming the parameter and exits with status 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import sys
+from pathlib import Path
+
+from .planform import WingPlanform
+
+EXIT_USAGE = 2
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, exit 2, no usage dump
+        sys.stderr.write(f"{self.prog}: error: {message}\n")
+        raise SystemExit(EXIT_USAGE)
+
+
+#: CLI option → (section, field) of FlapperParameters, for the hover command.
+KINEMATIC_OPTIONS = {
+    "frequency": "wingbeat_frequency", "stroke_amplitude": "stroke_amplitude",
+    "aoa_downstroke": "aoa_downstroke", "aoa_upstroke": "aoa_upstroke",
+    "pitch_sharpness": "pitch_sharpness", "pitch_phase": "pitch_phase",
+    "tip_twist": "tip_twist", "deviation_amplitude": "deviation_amplitude",
+}
+
+
+def _add_hover(sub):
+    p = sub.add_parser("hover", help="hovering wingbeat: force, torque and power, split into parts")
+    p.add_argument("--model", default="anna_hummingbird",
+                   help="bundled model name or path to a parameters.toml (default anna_hummingbird)")
+    g = p.add_argument_group("kinematics (SI units; defaults from the model file)")
+    g.add_argument("--frequency", type=float, help="wingbeat frequency f [Hz]")
+    g.add_argument("--stroke-amplitude", type=float, help="half the swept stroke angle Φ [rad]")
+    g.add_argument("--aoa-downstroke", type=float, help="mid-downstroke angle of attack [rad]")
+    g.add_argument("--aoa-upstroke", type=float, help="mid-upstroke angle of attack [rad]")
+    g.add_argument("--pitch-sharpness", type=float, help="plateau-and-flip pitch shape C [-]")
+    g.add_argument("--pitch-phase", type=float, help="pitch rotation advance δ [rad]")
+    g.add_argument("--tip-twist", type=float, help="tip-minus-root twist amplitude [rad]")
+    g.add_argument("--deviation-amplitude", type=float,
+                   help="figure-of-eight deviation amplitude [rad]")
+    m = p.add_argument_group("morphology")
+    m.add_argument("--body-mass", type=float, help="whole-animal mass [kg] (weight becomes m g)")
+    m.add_argument("--wing-mass-fraction", type=float, help="one wing's mass over body mass [-]")
+    m.add_argument("--wing-length", type=float, help="wing length R [m]")
+    m.add_argument("--wing-inertia", type=float, help="wing moment of inertia about the shoulder [kg m^2]")
+    m.add_argument("--wing-area", type=float, help="area of one wing S [m^2]")
+    m.add_argument("--r2", type=float, help="second moment of wing area r2 [-]")
+    m.add_argument("--r3", type=float, help="third moment of wing area r3 [-]")
+    m.add_argument("--pectoralis-fraction", type=float, help="pectoralis mass over body mass [-]")
+    m.add_argument("--supracoracoideus-fraction", type=float,
+                   help="supracoracoideus mass over body mass [-]")
+    a = p.add_argument_group("aerodynamics and analysis")
+    a.add_argument("--elements", type=int, help="blade elements per wing (default 100)")
+    a.add_argument("--samples", type=int, default=1000, help="samples per wingbeat (default 1000)")
+    a.add_argument("--air-density", type=float, help="air density ρ [kg/m^3]")
+    a.add_argument("--disk-area", type=float, help="actuator-disk area of both wings [m^2]")
+    a.add_argument("--upstroke-fraction", type=float,
+                   help="upstroke share χ of the A9b vertical-force trace [-]")
+    a.add_argument("--vertical-force", choices=("trace", "model"), default="trace",
+                   help="induced power from the paper's A9b trace (default) or the model's own force")
+    a.add_argument("--diagram", action="store_true",
+                   help="evaluate through the Drake Diagram instead of the batch analysis")
+    o = p.add_argument_group("output")
+    o.add_argument("--json", action="store_true", help="print one JSON object")
+    o.add_argument("--plot", metavar="FILE.png", help="write torque and power over the wingbeat")
+    o.add_argument("--overwrite", action="store_true", help="allow --plot to replace a file")
+    p.set_defaults(run=_run_hover)
+
+
+def apply_overrides(params, args):
+    """Return ``params`` with every CLI option that was given applied (validated)."""
+    kin = {f: getattr(args, o) for o, f in KINEMATIC_OPTIONS.items() if getattr(args, o) is not None}
+    if kin:
+        params = params.replace(kinematics=dataclasses.replace(params.kinematics, **kin))
+    top = {}
+    if args.body_mass is not None:
+        from .validation import require_positive
+        require_positive("body_mass", args.body_mass, "kg")
+        top.update(total_mass=args.body_mass, weight=args.body_mass * params.gravity)
+    total = top.get("total_mass", params.total_mass)
+    w = params.wing
+    frac = args.wing_mass_fraction if args.wing_mass_fraction is not None else w.mass / params.total_mass
+    from .validation import require_range
+    require_range("wing_mass_fraction", frac, 0.0, 0.5, low_open=True, high_open=True)
+    length = args.wing_length if args.wing_length is not None else w.length
+    pf = w.planform
+    planform = WingPlanform(length=length,
+                            area=args.wing_area if args.wing_area is not None else pf.area,
+                            r2=args.r2 if args.r2 is not None else pf.r2,
+                            r3=args.r3 if args.r3 is not None else pf.r3)
+    inertia = args.wing_inertia if args.wing_inertia is not None else w.moment_of_inertia
+    wing = dataclasses.replace(w, mass=frac * total, length=length, planform=planform,
+                               moment_of_inertia=inertia)
+    aero_changes = {k: v for k, v in (("blade_elements_per_wing", args.elements),
+                                      ("air_density", args.air_density),
+                                      ("disk_area", args.disk_area),
+                                      ("upstroke_force_fraction", args.upstroke_fraction))
+                    if v is not None}
+    aero = dataclasses.replace(params.aero, **aero_changes)
+    mus = {k: v for k, v in (("pectoralis_mass_fraction", args.pectoralis_fraction),
+                             ("supracoracoideus_mass_fraction", args.supracoracoideus_fraction))
+           if v is not None}
+    muscles = dataclasses.replace(params.muscles, **mus)
+    return params.replace(wing=wing, aero=aero, muscles=muscles, **top)
+
+
+def format_table(summary: dict) -> str:
+    """A readable table of the hover summary."""
+    pw = summary["power_w_per_kg"]
+    lines = [f"flight-systems hover: {summary['model']}  "
+             f"f = {summary['wingbeat_frequency_hz']:g} Hz, Φ = {summary['stroke_amplitude_rad']:g} rad, "
+             f"{summary['blade_elements_per_wing']} elements per wing", "",
+             "  power per body mass                 W/kg    share of aerodynamic"]
+    aero = pw["aerodynamic"]
+    for k in ("induced", "profile", "rotational", "added_mass"):
+        lines.append(f"    {k:<32}{pw[k]:8.2f}    {100 * pw[k] / aero:5.1f} %")
+    lines += [f"    {'aerodynamic (cycle mean)':<32}{aero:8.2f}",
+              f"    {'inertial (peak)':<32}{pw['inertial_peak']:8.2f}",
+              f"    {'total (peak)':<32}{pw['total_peak']:8.2f}",
+              f"    {'total (positive-only mean)':<32}{pw['total_positive_only']:8.2f}", "",
+              f"  peak inertial stroke torque         {summary['peak_inertial_torque_n_m']:.4g} N m",
+              f"  temporal cost factor κτ             {summary['temporal_cost_factor']:.4f}",
+              f"  quasi-steady weight support         {100 * summary['weight_support']:.1f} %",
+              f"  upstroke share of it                {100 * summary['upstroke_weight_support_fraction']:.1f} %",
+              "", "  muscle power (W per kg muscle)      no storage   perfect storage"]
+    for name, v in summary["muscle_power_w_per_kg_muscle"].items():
+        lines.append(f"    {name:<32}{v['no_storage']:10.1f}   {v['perfect_storage']:10.1f}")
+    return "\n".join(lines)
+
+
+def plot_hover(result, path: Path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    p = result.params
+    phase = result.time / result.period
+    stroke = result.joint_index(p.joint_name(p.wing_sides[0], "stroke"))
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
+    for part in ("inertial", "aerodynamic", "gravity"):
+        ax1.plot(phase, 1e3 * result.torque_parts[part][:, stroke], label=part)
+    ax1.plot(phase, 1e3 * result.torque[:, stroke], "k", label="total")
+    ax1.set_ylabel("stroke torque, one wing [mN m]")
+    ax1.legend(fontsize=8)
+    m = p.total_mass
+    ax2.plot(phase, result.total_power / m, "k", label="total (shoulders)")
+    ax2.plot(phase, result.inertial_power / m, label="inertial")
+    ax2.plot(phase, result.aerodynamic_power / m, label="aerodynamic")
+    for k in ("induced", "profile"):
+        ax2.plot(phase, result.aero_power[k] / m, "--", label=k)
+    ax2.set_ylabel("power [W/kg body]")
+    ax2.set_xlabel("wingbeat phase t/T (downstroke 0–0.5)")
+    ax2.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def _run_hover(args):
+    from .hover import analyze_hover, evaluate_hover_diagram
+    from .models import load_model
+
+    if args.plot:
+        path = Path(args.plot)
+        if path.suffix.lower() != ".png":
+            raise ValueError(f"--plot {args.plot!r} is not allowed: the file must end in .png")
+        if path.exists() and not args.overwrite:
+            raise ValueError(f"--plot {args.plot!r} exists; pass --overwrite to replace it")
+        if not path.parent.resolve().is_dir():
+            raise FileNotFoundError(f"--plot {args.plot!r}: folder {str(path.parent)!r} does not exist")
+    params = apply_overrides(load_model(args.model), args)
+    run = evaluate_hover_diagram if args.diagram else analyze_hover
+    result = run(params, samples=args.samples, vertical_force=args.vertical_force)
+    summary = result.summary()
+    if args.plot:
+        plot_hover(result, Path(args.plot))
+    if args.json:
+        print(json.dumps(summary))
+    else:
+        print(format_table(summary))
+        if args.plot:
+            print(f"\n  plot written to {args.plot}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="flight-systems", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    _add_hover(sub)
+    return parser
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.run(args)
+    except (ValueError, FileNotFoundError) as exc:
+        sys.stderr.write(f"flight-systems {args.command}: error: {exc}\n")
+        return EXIT_USAGE
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,201 @@
+"""Force-coefficient models for quasi-steady blade elements.
+
+Contract (for implementers of :class:`CoefficientModel`): ``lift(alpha)`` and
+``drag(alpha)`` take the *signed* angle of attack α [rad] of an element, an array of any
+shape with values in (-π, π], and return arrays of the same shape. α is measured from
+the chord (pointing to the leading edge) to the oncoming-flow direction, positive when
+the air meets the wing's lower (−n̂) side; a hummingbird's upstroke, with the wing
+inverted, has α < 0 (Ingersoll & Lentink 2018, Methods). The lift coefficient multiplies
+the unit vector ``û × ŝ`` (see :mod:`flight_systems.bladeelement`), so a flat plate's
+lift is odd in α. The drag coefficient returned is the one that the blade-element
+model applies along −û, i.e. *profile* drag when the model accounts for induced power
+separately (Ingersoll & Lentink 2018, Eqn A3b, see :class:`ProfileDragSplit`).
+Both functions must be finite for every α, stroke reversal included.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+
+import numpy as np
+
+from .validation import require_finite, require_nonnegative, require_positive
+
+
+class CoefficientModel(ABC):
+    """Base class: lift and drag coefficient as functions of signed angle of attack."""
+
+    @abstractmethod
+    def lift(self, alpha: np.ndarray) -> np.ndarray:
+        """Lift coefficient C_L(α) [-]."""
+
+    @abstractmethod
+    def drag(self, alpha: np.ndarray) -> np.ndarray:
+        """Drag coefficient C_D(α) applied along −û [-]."""
+
+
+def _fold(alpha):
+    """Map signed α to the flat-plate equivalent in [0, π/2] and the sign of lift.
+
+    A flat plate meets the same flow at α, −α, π − α, … ; its lift changes sign with
+    sin 2α (flat-plate normal-force theory, e.g. Dickinson et al. 1999).
+    """
+    a = np.abs(np.asarray(alpha, dtype=float))
+    folded = np.minimum(a, np.pi - a)
+    return folded, np.sign(np.sin(2.0 * np.asarray(alpha, dtype=float)))
+
+
+@dataclass(frozen=True)
+class Dickinson1999(CoefficientModel):
+    """Robofly translational coefficients (Dickinson, Lehmann & Sane 1999, *Science*
+    284:1954, Fig. 3 fits), with α in degrees in their formula:
+
+    C_L = 0.225 + 1.58 sin(2.13 α − 7.20°),  C_D = 1.92 − 1.55 cos(2.04 α − 9.82°),
+
+    evaluated on the flat-plate-folded angle in [0°, 90°] (see :func:`_fold`). C_D here is
+    the *total* translational drag (profile + induced). The seed paper's own curves
+    (spinning *C. anna* wings, Kruyt et al. 2014, Fig. S2A) are not tabulated in it; this
+    is the documented stand-in, replaceable by :class:`TabulatedCoefficients`.
+    """
+
+    def lift(self, alpha):
+        a, s = _fold(alpha)
+        deg = np.degrees(a)
+        return s * (0.225 + 1.58 * np.sin(np.radians(2.13 * deg - 7.20)))
+
+    def drag(self, alpha):
+        a, _ = _fold(alpha)
+        deg = np.degrees(a)
+        return 1.92 - 1.55 * np.cos(np.radians(2.04 * deg - 9.82))
+
+
+@dataclass(frozen=True)
+class ProfileDragSplit(CoefficientModel):
+    """Split a measured total drag curve into profile drag (Ingersoll & Lentink 2018,
+    Eqn A3b):
+
+    C_D,prof(α) = C_D(α) − κ (r̂2/r̂3)³ √(S / 2A) |C_L(α)|^(3/2),
+
+    with the geometry of the wings on which C_L, C_D were measured (A3: r̂2 = 0.50,
+    r̂3 = 0.55, S = 680 mm², A = 7260 mm², κ = 1.2). Negative results (where the induced
+    estimate exceeds the measured drag) are clipped to 0, so profile power is never
+    negative.
+
+    base: the total-drag coefficient model
+    induced_power_factor: κ [-]
+    r2, r3: non-dimensional moments of area of the measured wing [-]
+    wing_area: S of the measured wing [m^2]
+    disk_area: actuator-disk area A of the measured wing [m^2]
+    """
+
+    base: CoefficientModel
+    induced_power_factor: float = 1.2
+    r2: float = 0.50
+    r3: float = 0.55
+    wing_area: float = 680e-6
+    disk_area: float = 7260e-6
+
+    def __post_init__(self):
+        require_positive("induced_power_factor", self.induced_power_factor)
+        require_positive("profile_split_r2", self.r2)
+        require_positive("profile_split_r3", self.r3)
+        require_positive("profile_split_wing_area", self.wing_area, "m^2")
+        require_positive("profile_split_disk_area", self.disk_area, "m^2")
+
+    @property
+    def induced_factor(self) -> float:
+        """κ (r̂2/r̂3)³ √(S/2A), the factor on |C_L|^1.5 in Eqn A3b [-]."""
+        return (self.induced_power_factor * (self.r2 / self.r3) ** 3
+                * np.sqrt(self.wing_area / (2.0 * self.disk_area)))
+
+    def lift(self, alpha):
+        return self.base.lift(alpha)
+
+    def drag(self, alpha):
+        cl = np.abs(self.base.lift(alpha))
+        return np.maximum(self.base.drag(alpha) - self.induced_factor * cl ** 1.5, 0.0)
+
+
+@dataclass(frozen=True)
+class ConstantCoefficients(CoefficientModel):
+    """Constant C_L (odd in α, so lift keeps its flat-plate sense) and constant C_D.
+
+    Used for the closed-form checks of Ingersoll & Lentink 2018, Eqns A6e and A9h, which
+    assume a constant profile drag coefficient.
+    """
+
+    lift_coefficient: float = 0.0
+    drag_coefficient: float = 0.16
+
+    def __post_init__(self):
+        require_finite("lift_coefficient", self.lift_coefficient)
+        require_nonnegative("drag_coefficient", self.drag_coefficient)
+
+    def lift(self, alpha):
+        _, s = _fold(alpha)
+        return s * self.lift_coefficient
+
+    def drag(self, alpha):
+        return np.full(np.shape(alpha), self.drag_coefficient, dtype=float)
+
+
+@dataclass(frozen=True)
+class CamberedThinAerofoil(CoefficientModel):
+    """Cambered-plate coefficients (Fan, Swartz & Breuer 2022, Eqns 2.1–2.2):
+
+    C_l = 1.6 sin 2(α − α0),  C_d = 1.135 − 1.05 cos 2(α − α0),
+
+    with the zero-lift angle α0 [rad] from thin-aerofoil theory for a circular-arc camber
+    line of maximum camber ratio h/c: α0 = −2 h/c (Anderson, *Fundamentals of
+    Aerodynamics*, thin-aerofoil theory). ``camber = 0`` is the flat plate.
+
+    camber: maximum camber over chord h/c [-], >= 0
+    """
+
+    camber: float = 0.0
+
+    def __post_init__(self):
+        require_nonnegative("camber", self.camber)
+
+    @property
+    def zero_lift_angle(self) -> float:
+        return -2.0 * self.camber
+
+    def lift(self, alpha):
+        return 1.6 * np.sin(2.0 * (np.asarray(alpha, dtype=float) - self.zero_lift_angle))
+
+    def drag(self, alpha):
+        return 1.135 - 1.05 * np.cos(2.0 * (np.asarray(alpha, dtype=float) - self.zero_lift_angle))
+
+
+@dataclass(frozen=True)
+class TabulatedCoefficients(CoefficientModel):
+    """Measured curves given as a table over the folded angle [0, π/2] [rad], linearly
+    interpolated; lift takes the flat-plate sign of :func:`_fold`.
+
+    alpha: increasing angles in [0, π/2] [rad]; lift, drag: coefficients there [-]
+    """
+
+    alpha: tuple
+    lift_table: tuple
+    drag_table: tuple
+
+    def __post_init__(self):
+        a = np.asarray(self.alpha, dtype=float)
+        if a.ndim != 1 or a.size < 2 or np.any(np.diff(a) <= 0):
+            raise ValueError("alpha table must hold at least two strictly increasing angles [rad]")
+        if a[0] < 0 or a[-1] > np.pi / 2 + 1e-12:
+            raise ValueError(f"alpha table spans [{a[0]:g}, {a[-1]:g}] rad; allowed is [0, pi/2]")
+        for name, tab in (("lift_table", self.lift_table), ("drag_table", self.drag_table)):
+            t = np.asarray(tab, dtype=float)
+            if t.shape != a.shape or not np.all(np.isfinite(t)):
+                raise ValueError(f"{name} must hold {a.size} finite values, one per alpha")
+
+    def lift(self, alpha):
+        a, s = _fold(alpha)
+        return s * np.interp(a, self.alpha, self.lift_table)
+
+    def drag(self, alpha):
+        a, _ = _fold(alpha)
+        return np.interp(a, self.alpha, self.drag_table)

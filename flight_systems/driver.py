@@ -1,0 +1,235 @@
+"""Prescribed joint motion on a MultibodyPlant: the torques that realise it, and its power.
+
+:class:`PrescribedMotionDriver` splits the plant's velocities into prescribed (p) and free
+(f) sets and solves the equations of motion M v̇ + C(q, v) = τ_g + τ_ext + Bτ_p with
+v̇_p given (the split mass-matrix equations):
+
+    M_ff v̇_f = −b_f − M_fp v̇_p,      τ_p = M_pf v̇_f + M_pp v̇_p + b_p,
+
+where b = C − τ_g − τ_ext is Drake's inverse dynamics at v̇ = 0 (gravity and other force
+elements enter through ``CalcForceElementsContribution``, aerodynamic loads as external
+spatial forces). With the
+body welded there are no free coordinates and τ_p is the plain inverse dynamics. The
+prescribed acceleration is the source's plus a stiff PD correction on the tracking error
+(computed-torque control), which keeps the integrated plant on its prescription without
+changing τ_p when the error is zero.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.multibody.math import SpatialAcceleration
+from pydrake.multibody.plant import ExternallyAppliedSpatialForce
+from pydrake.multibody.tree import JacobianWrtVariable, MultibodyForces
+from pydrake.systems.framework import LeafSystem, ValueProducer
+
+from .validation import require_nonnegative
+
+
+def _joint_indices(plant, joint_names):
+    q_idx, v_idx = [], []
+    for name in joint_names:
+        if not plant.HasJointNamed(name):
+            raise ValueError(f"joint {name!r} is not in the plant")
+        j = plant.GetJointByName(name)
+        if j.num_velocities() != 1 or j.num_positions() != 1:
+            raise ValueError(f"joint {name!r} is not allowed: prescribed joints must have one "
+                             f"coordinate (revolute or prismatic); it has {j.num_velocities()}")
+        q_idx.append(j.position_start())
+        v_idx.append(j.velocity_start())
+    return np.array(q_idx, dtype=int), np.array(v_idx, dtype=int)
+
+
+def external_generalized_forces(plant, context, spatial_forces) -> np.ndarray:
+    """Generalized forces Σ J_Bᵀ F of a list of ExternallyAppliedSpatialForce [N m or N]."""
+    tau = np.zeros(plant.num_velocities())
+    world = plant.world_frame()
+    for f in spatial_forces:
+        frame = plant.get_body(f.body_index).body_frame()
+        J = plant.CalcJacobianSpatialVelocity(context, JacobianWrtVariable.kV, frame,
+                                              f.p_BoBq_B, world, world)
+        tau += J.T @ np.concatenate([f.F_Bq_W.rotational(), f.F_Bq_W.translational()])
+    return tau
+
+
+class PrescribedMotionDriver(LeafSystem):
+    """Torques on prescribed joints that make them follow a kinematics source exactly.
+
+    Input ports:
+
+    - ``plant_state``: the plant's [q; v] (``plant.get_state_output_port()``)
+    - ``desired_state``: [q_d; q̇_d] of the prescribed joints
+    - ``desired_accelerations``: q̈_d of the prescribed joints
+    - ``applied_spatial_forces``: list[ExternallyAppliedSpatialForce] acting on the plant
+      (e.g. aerodynamics), optional
+
+    Output ports:
+
+    - ``generalized_forces``: τ on every velocity of the plant (zero on free ones), for
+      ``plant.get_applied_generalized_force_input_port()``
+    - ``joint_torques``: τ_p on the prescribed joints [N m]
+    - ``joint_torque_components``: [inertial; gravity; aerodynamic] parts of τ_p, each one
+      entry per joint: inertial = (M v̇ + C v)_p, gravity = −τ_g,p (gravity and any other
+      plant force elements, such as joint springs), aerodynamic = −τ_ext,p
+    - ``joint_powers``: τ_p,i q̇_p,i per prescribed joint [W]
+    - ``generalized_accelerations``: the v̇ the plant will have (all velocities)
+
+    tracking_frequency: natural frequency ω of the PD correction, Kp = ω², Kd = 2ω [rad/s]
+    """
+
+    def __init__(self, plant, joint_names, tracking_frequency: float = 2000.0):
+        super().__init__()
+        require_nonnegative("tracking_frequency", tracking_frequency, "rad/s")
+        self._plant = plant
+        self._ctx = plant.CreateDefaultContext()
+        self._names = tuple(joint_names)
+        self._q_idx, self._v_idx = _joint_indices(plant, joint_names)
+        nv = plant.num_velocities()
+        self._free = np.array(sorted(set(range(nv)) - set(self._v_idx.tolist())), dtype=int)
+        self._kp = tracking_frequency ** 2
+        self._kd = 2.0 * tracking_frequency
+        n = len(self._names)
+        nx = plant.num_positions() + nv
+        self._state_in = self.DeclareVectorInputPort("plant_state", nx)
+        self._desired_state_in = self.DeclareVectorInputPort("desired_state", 2 * n)
+        self._desired_acc_in = self.DeclareVectorInputPort("desired_accelerations", n)
+        self._forces_in = self.DeclareAbstractInputPort(
+            "applied_spatial_forces", AbstractValue.Make([ExternallyAppliedSpatialForce()]))
+        self._cache = self.DeclareCacheEntry(
+            "prescribed-motion solution",
+            ValueProducer(allocate=AbstractValue.Make(object()).Clone, calc=self._solve),
+            {self.all_input_ports_ticket()})
+        dep = {self._cache.ticket()}
+        self._gen_out = self.DeclareVectorOutputPort(
+            "generalized_forces", nv, lambda c, o: o.SetFromVector(self._eval(c)["tau_full"]), dep)
+        self._tau_out = self.DeclareVectorOutputPort(
+            "joint_torques", n, lambda c, o: o.SetFromVector(self._eval(c)["tau"]), dep)
+        self._parts_out = self.DeclareVectorOutputPort(
+            "joint_torque_components", 3 * n,
+            lambda c, o: o.SetFromVector(self._eval(c)["parts"]), dep)
+        self._power_out = self.DeclareVectorOutputPort(
+            "joint_powers", n, lambda c, o: o.SetFromVector(self._eval(c)["power"]), dep)
+        self._vdot_out = self.DeclareVectorOutputPort(
+            "generalized_accelerations", nv, lambda c, o: o.SetFromVector(self._eval(c)["vdot"]),
+            dep)
+
+    @property
+    def joint_names(self):
+        return self._names
+
+    @property
+    def velocity_indices(self):
+        return self._v_idx.copy()
+
+    def _eval(self, context):
+        return self._cache.Eval(context)
+
+    def _solve(self, context, value):
+        plant, ctx = self._plant, self._ctx
+        x = self._state_in.Eval(context)
+        plant.SetPositionsAndVelocities(ctx, x)
+        nq = plant.num_positions()
+        q, v = x[:nq], x[nq:]
+        n = len(self._names)
+        xd = self._desired_state_in.Eval(context)
+        ad = self._desired_acc_in.Eval(context)
+        vdot_p = (ad + self._kp * (xd[:n] - q[self._q_idx])
+                  + self._kd * (xd[n:] - v[self._v_idx]))
+        spatial = self._forces_in.Eval(context) if self._forces_in.HasValue(context) else []
+        tau_ext = external_generalized_forces(plant, ctx, spatial)
+        # Force elements (gravity, plant springs and dampers) as generalized forces:
+        # τ_fe = ID(v̇=0, no forces) − ID(v̇=0, force elements).
+        elements = MultibodyForces(plant)
+        plant.CalcForceElementsContribution(ctx, elements)
+        zero = np.zeros(plant.num_velocities())
+        none = MultibodyForces(plant)
+        tau_g = (plant.CalcInverseDynamics(ctx, zero, none)
+                 - plant.CalcInverseDynamics(ctx, zero, elements))
+        applied = MultibodyForces(plant)
+        applied.mutable_generalized_forces()[:] = tau_g + tau_ext
+        nv = plant.num_velocities()
+        vdot = np.zeros(nv)
+        vdot[self._v_idx] = vdot_p
+        if self._free.size:
+            bias = plant.CalcInverseDynamics(ctx, np.zeros(nv), applied)
+            M = plant.CalcMassMatrix(ctx)
+            f, p = self._free, self._v_idx
+            vdot[f] = np.linalg.solve(M[np.ix_(f, f)], -bias[f] - M[np.ix_(f, p)] @ vdot_p)
+        inertial_full = plant.CalcInverseDynamics(ctx, vdot, none)
+        tau_full_all = inertial_full - tau_g - tau_ext
+        tau = tau_full_all[self._v_idx]
+        tau_full = np.zeros(nv)
+        tau_full[self._v_idx] = tau
+        parts = np.concatenate([inertial_full[self._v_idx], -tau_g[self._v_idx],
+                                -tau_ext[self._v_idx]])
+        value.set_value({"tau": tau, "tau_full": tau_full, "parts": parts, "vdot": vdot,
+                         "power": tau * v[self._v_idx]})
+
+    def get_plant_state_input_port(self):
+        return self._state_in
+
+    def get_desired_state_input_port(self):
+        return self._desired_state_in
+
+    def get_desired_accelerations_input_port(self):
+        return self._desired_acc_in
+
+    def get_applied_spatial_forces_input_port(self):
+        return self._forces_in
+
+    def get_generalized_forces_output_port(self):
+        return self._gen_out
+
+    def get_joint_torques_output_port(self):
+        return self._tau_out
+
+    def get_joint_torque_components_output_port(self):
+        return self._parts_out
+
+    def get_joint_powers_output_port(self):
+        return self._power_out
+
+    def get_generalized_accelerations_output_port(self):
+        return self._vdot_out
+
+
+class PrescribedBodyAccelerations(LeafSystem):
+    """Spatial accelerations A_WB of every plant body from the plant state and the
+    prescribed joint accelerations (free coordinates taken as not accelerating), for the
+    added-mass term of :class:`~flight_systems.aerodynamics.BladeElementAerodynamics`.
+
+    It has no feedthrough from forces, so it breaks the algebraic loop that the plant's
+    own ``body_spatial_accelerations`` output would close through the aerodynamics. With
+    the body welded it is exact.
+
+    Input ports: ``plant_state`` [q; v], ``desired_accelerations`` q̈_d (joint order given).
+    Output port: ``body_spatial_accelerations`` list[SpatialAcceleration] by body index.
+    """
+
+    def __init__(self, plant, joint_names):
+        super().__init__()
+        self._plant = plant
+        self._ctx = plant.CreateDefaultContext()
+        _, self._v_idx = _joint_indices(plant, joint_names)
+        self._state_in = self.DeclareVectorInputPort(
+            "plant_state", plant.num_positions() + plant.num_velocities())
+        self._acc_in = self.DeclareVectorInputPort("desired_accelerations", len(self._v_idx))
+        self._out = self.DeclareAbstractOutputPort(
+            "body_spatial_accelerations", lambda: AbstractValue.Make([SpatialAcceleration()]),
+            self._calc)
+
+    def _calc(self, context, output):
+        self._plant.SetPositionsAndVelocities(self._ctx, self._state_in.Eval(context))
+        vdot = np.zeros(self._plant.num_velocities())
+        vdot[self._v_idx] = self._acc_in.Eval(context)
+        output.set_value(list(self._plant.CalcSpatialAccelerationsFromVdot(self._ctx, vdot)))
+
+    def get_plant_state_input_port(self):
+        return self._state_in
+
+    def get_desired_accelerations_input_port(self):
+        return self._acc_in
+
+    def get_body_spatial_accelerations_output_port(self):
+        return self._out

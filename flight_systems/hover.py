@@ -1,0 +1,513 @@
+"""Hovering flapper with its body held still: the Drake Diagram and the batch analysis.
+
+Two paths give the same wingbeat time series (a test checks they agree):
+
+- :func:`simulate_hover` builds the Diagram — kinematics source → prescribed-motion driver
+  → MultibodyPlant, with the blade-element aerodynamics reading the plant's body poses and
+  velocities and applying its forces through the plant's applied-spatial-force port — and
+  records torques and powers with Drake loggers.
+- :func:`analyze_hover` evaluates the same equations on whole time series at once (the
+  wing's forward kinematics and Euler's equations about the fixed shoulder, vectorised),
+  which is what the CLI and parameter sweeps use.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.systems.framework import LeafSystem
+
+from . import analysis
+from .aerodynamics import (FORCE_COMPONENTS, POWER_COMPONENTS, AeroSettings,
+                           BladeElementAerodynamics, SurfaceMotion, evaluate_surfaces,
+                           wing_surface)
+from .bladeelement import cross, dot, rotational_force_coefficient
+from .coefficients import CoefficientModel
+from .kinematics import (FourierSeries, HarmonicWingbeat, KinematicsSourceSystem,
+                         SmoothedSquare, WingJointNames, pitch_from_angles_of_attack)
+from .models import SHOULDER_AXES, SHOULDER_JOINTS, add_flapper, wing_inertia, wing_span_unit
+from .parameters import FlapperParameters
+from .validation import require_int_at_least
+
+VERTICAL_FORCE_SOURCES = ("trace", "model")
+
+
+def hover_kinematics(params: FlapperParameters) -> HarmonicWingbeat:
+    """The harmonic hovering wingbeat of ``params.kinematics`` for every wing."""
+    k = params.kinematics
+    f = k.wingbeat_frequency
+    pitch = pitch_from_angles_of_attack(f, k.aoa_downstroke, k.aoa_upstroke,
+                                        k.pitch_sharpness, k.pitch_phase)
+    twist = None
+    if k.tip_twist != 0.0:  # tip-minus-root twist with the same plateau-and-flip timing
+        twist = SmoothedSquare(f, 0.0, k.tip_twist, k.pitch_sharpness, k.pitch_phase)
+    deviation = None
+    if k.deviation_amplitude != 0.0:
+        deviation = FourierSeries(f, 0.0, sine=(0.0, k.deviation_amplitude))
+    wings = tuple(WingJointNames(*(params.joint_name(s, j) for j in SHOULDER_JOINTS))
+                  for s in params.wing_sides)
+    return HarmonicWingbeat(frequency=f, stroke_amplitude=k.stroke_amplitude, wings=wings,
+                            deviation=deviation, pitch=pitch, twist_schedule=twist)
+
+
+def hover_surfaces(params: FlapperParameters, elements_per_wing: int | None = None):
+    """One lifting surface per wing, elements along its span from the shoulder."""
+    n = elements_per_wing or params.aero.blade_elements_per_wing
+    elements = params.wing.planform.elements(n)
+    return [wing_surface(f"{side}_wing", f"{side}_wing", elements, wing_span_unit(side),
+                         twist_channel=i) for i, side in enumerate(params.wing_sides)]
+
+
+def aero_settings(params: FlapperParameters, coefficients: CoefficientModel | None = None
+                  ) -> AeroSettings:
+    a = params.aero
+    return AeroSettings(
+        coefficients=coefficients or a.coefficients, air_density=a.air_density,
+        rotational_coefficient=rotational_force_coefficient(params.wing.rotation_axis),
+        disk_area=a.disk_area, spatial_cost_factor=a.spatial_cost_factor,
+        induced_drag_speed_floor=a.induced_drag_speed_floor)
+
+
+def vertical_force_trace(params: FlapperParameters):
+    """The paper's piecewise harmonic in-vivo force F(t) (Eqn A9b) as a function of t."""
+    def trace(t):
+        return analysis.piecewise_harmonic_force(
+            t, weight=params.weight, upstroke_fraction=params.aero.upstroke_force_fraction,
+            frequency=params.kinematics.wingbeat_frequency)
+    return trace
+
+
+@dataclass
+class HoverResult:
+    """One wingbeat sampled at t_k = k T/n. SI units; arrays are (n,) or (n, joints).
+
+    joint_names: prescribed joints; q, v, a: their angles, rates, accelerations
+    torque: τ per joint [N m]; torque_parts: {"inertial", "gravity", "aerodynamic"} → (n, joints)
+    joint_power: τ q̇ per joint [W]
+    aero_power: {POWER_COMPONENTS} → (n,) [W]; aero_force: {FORCE_COMPONENTS} → (n, 3) [N]
+    own_vertical_force, vertical_force: (n,) [N]; surface_vertical_force: (surfaces, n) [N]
+    """
+
+    params: FlapperParameters
+    time: np.ndarray
+    joint_names: tuple
+    q: np.ndarray
+    v: np.ndarray
+    torque: np.ndarray
+    torque_parts: dict
+    joint_power: np.ndarray
+    aero_power: dict
+    aero_force: dict
+    own_vertical_force: np.ndarray
+    vertical_force: np.ndarray
+    surface_vertical_force: np.ndarray
+    blade_elements_per_wing: int
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def period(self) -> float:
+        return 1.0 / self.params.kinematics.wingbeat_frequency
+
+    def part_power(self, part: str) -> np.ndarray:
+        """Σ_joints τ_part q̇ [W] for part in inertial, gravity, aerodynamic."""
+        return np.sum(self.torque_parts[part] * self.v, axis=1)
+
+    @property
+    def total_power(self) -> np.ndarray:
+        """Mechanical power of all shoulder joints, Σ τ q̇ [W]."""
+        return np.sum(self.joint_power, axis=1)
+
+    @property
+    def inertial_power(self) -> np.ndarray:
+        return self.part_power("inertial")
+
+    @property
+    def aerodynamic_power(self) -> np.ndarray:
+        """Profile + rotational + added-mass + induced (actuator-disk) power (Eqn A5e) [W]."""
+        return sum(self.aero_power[k] for k in ("profile", "rotational", "added_mass", "induced"))
+
+    def joint_index(self, name: str) -> int:
+        return self.joint_names.index(name)
+
+    def summary(self) -> dict:
+        """The numbers the CLI prints (see README, "flight-systems hover --json")."""
+        p = self.params
+        m = p.total_mass
+        stroke = self.joint_index(p.joint_name(p.wing_sides[0], "stroke"))
+        per_kg = {k: analysis.cycle_average(self.aero_power[k]) / m
+                  for k in ("induced", "profile", "rotational", "added_mass")}
+        per_kg["aerodynamic"] = analysis.cycle_average(self.aerodynamic_power) / m
+        per_kg["inertial_peak"] = float(np.max(self.inertial_power) / m)
+        per_kg["total_peak"] = float(np.max(self.total_power) / m)
+        per_kg["total_positive_only"] = analysis.positive_only_average(self.total_power) / m
+        own = self.own_vertical_force
+        phase = np.mod(self.time / self.period, 1.0)
+        up = phase >= 0.5
+        total_own = float(np.sum(own))
+        muscles = self.muscle_power()
+        return {
+            "model": p.name,
+            "wingbeat_frequency_hz": p.kinematics.wingbeat_frequency,
+            "stroke_amplitude_rad": p.kinematics.stroke_amplitude,
+            "blade_elements_per_wing": self.blade_elements_per_wing,
+            "power_w_per_kg": per_kg,
+            "peak_inertial_torque_n_m": float(np.max(np.abs(
+                self.torque_parts["inertial"][:, stroke]))),
+            "temporal_cost_factor": analysis.temporal_cost_factor(self.vertical_force, p.weight),
+            "weight_support": float(np.mean(own) / p.weight),
+            "upstroke_weight_support_fraction": float(np.sum(own[up]) / total_own)
+            if total_own != 0 else float("nan"),
+            "muscle_power_w_per_kg_muscle": muscles,
+        }
+
+    def reversal_indices(self) -> list[int]:
+        """Sample indices of the up→down and down→up reversals of the first wing's stroke."""
+        p = self.params
+        phidot = self.v[:, self.joint_index(p.joint_name(p.wing_sides[0], "stroke"))]
+        s = np.sign(phidot)
+        prev = np.roll(s, 1)
+        up_down = np.nonzero((prev < 0) & (s >= 0))[0]
+        down_up = np.nonzero((prev > 0) & (s <= 0))[0]
+        first = int(up_down[0]) if up_down.size else 0
+        second = int(down_up[0]) if down_up.size else len(s) // 2
+        return [first, second]
+
+    def muscle_power(self) -> dict:
+        """Pectoralis (up→down reversal) and supracoracoideus (down→up) power [W/kg muscle]."""
+        p = self.params
+        masks = analysis.muscle_windows(self.total_power, self.reversal_indices())
+        out = {}
+        for name, mask, frac in (("pectoralis", masks[0], p.muscles.pectoralis_mass_fraction),
+                                 ("supracoracoideus", masks[1],
+                                  p.muscles.supracoracoideus_mass_fraction)):
+            out[name] = analysis.muscle_power(self.total_power, mask, frac * p.total_mass)
+        return out
+
+
+def _rodrigues(axis, angle):
+    """Rotation matrices about a unit axis, angle shaped (n,) -> (n, 3, 3)."""
+    k = np.asarray(axis, float)
+    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    s, c = np.sin(angle)[:, None, None], np.cos(angle)[:, None, None]
+    return np.eye(3) + s * K + (1 - c) * (K @ K)
+
+
+def shoulder_kinematics(side: str, q, v, a):
+    """World rotation, angular velocity and acceleration of a wing on a welded body.
+
+    q, v, a: (n, 3) stroke, deviation, pitch angles and derivatives.
+    Returns R_WW (n,3,3), w (n,3), alpha (n,3) and the world joint axes (3, n, 3).
+    """
+    R = np.broadcast_to(np.eye(3), (q.shape[0], 3, 3))
+    w = np.zeros((q.shape[0], 3))
+    alpha = np.zeros_like(w)
+    axes = []
+    for j, joint in enumerate(SHOULDER_JOINTS):
+        axis_W = np.einsum("nij,j->ni", R, np.asarray(SHOULDER_AXES[side][joint], float))
+        axes.append(axis_W)
+        alpha = alpha + a[:, j, None] * axis_W + cross(w, v[:, j, None] * axis_W)
+        w = w + v[:, j, None] * axis_W
+        R = R @ _rodrigues(SHOULDER_AXES[side][joint], q[:, j])
+    return R, w, alpha, np.stack(axes)
+
+
+def sample_times(params: FlapperParameters, samples: int) -> np.ndarray:
+    samples = require_int_at_least("samples", samples, 4)
+    return np.arange(samples) / samples / params.kinematics.wingbeat_frequency
+
+
+def analyze_hover(params: FlapperParameters, *, samples: int = 1000,
+                  vertical_force: str = "trace", aerodynamics: bool = True,
+                  coefficients: CoefficientModel | None = None,
+                  elements_per_wing: int | None = None) -> HoverResult:
+    """One wingbeat of the hovering flapper, evaluated as whole time series (batch path).
+
+    samples: samples per wingbeat; vertical_force: "trace" (induced power from the paper's
+    A9b in-vivo force) or "model" (from the wings' own quasi-steady vertical force);
+    aerodynamics: False gives the wings' inertia and gravity alone.
+    """
+    if vertical_force not in VERTICAL_FORCE_SOURCES:
+        raise ValueError(f"vertical_force = {vertical_force!r} is not allowed: choose one of "
+                         f"{', '.join(VERTICAL_FORCE_SOURCES)}")
+    t = sample_times(params, samples)
+    source = hover_kinematics(params)
+    q, v, a = source.evaluate(t)
+    twist, twist_rate = source.twist(t)
+    surfaces = hover_surfaces(params, elements_per_wing)
+    n_el = surfaces[0].count
+    g = np.array([0.0, 0.0, -params.gravity])
+    sx, sy, sz = params.shoulder_offset
+    motions, kin = [], []
+    for i, side in enumerate(params.wing_sides):
+        cols = slice(3 * i, 3 * i + 3)
+        R, w, alpha, axes = shoulder_kinematics(side, q[:, cols], v[:, cols], a[:, cols])
+        p_sh = np.array([sx, -sy if side == "right" else sy, sz])
+        motions.append(SurfaceMotion(R_WB=R, p_WBo=np.broadcast_to(p_sh, w.shape),
+                                     w_WB=w, v_WBo=np.zeros_like(w), alpha_WB=alpha,
+                                     a_WBo=np.zeros_like(w), twist=twist[:, i],
+                                     twist_rate=twist_rate[:, i]))
+        kin.append((R, w, alpha, axes))
+    n_t, n_j = t.size, q.shape[1]
+    aero_moment = np.zeros((len(surfaces), n_t, 3))
+    if aerodynamics:
+        supplied = vertical_force_trace(params)(t) if vertical_force == "trace" else None
+        res = evaluate_surfaces(surfaces, motions, aero_settings(params, coefficients), supplied)
+        aero_moment = res.surface_moment
+        aero_power, aero_force = res.powers, res.forces
+        own, used, surf_v = res.own_vertical_force, res.vertical_force, res.surface_vertical_force
+    else:
+        aero_power = {k: np.zeros(n_t) for k in POWER_COMPONENTS}
+        aero_force = {k: np.zeros((n_t, 3)) for k in FORCE_COMPONENTS}
+        own = used = np.zeros(n_t)
+        surf_v = np.zeros((len(surfaces), n_t))
+    parts = {k: np.zeros((n_t, n_j)) for k in ("inertial", "gravity", "aerodynamic")}
+    for i, side in enumerate(params.wing_sides):
+        R, w, alpha, axes = kin[i]
+        m, p_com, I_sh = wing_inertia(params, side)
+        I_W = R @ I_sh @ np.swapaxes(R, 1, 2)
+        Iw = np.einsum("nij,nj->ni", I_W, w)
+        M_inertial = np.einsum("nij,nj->ni", I_W, alpha) + cross(w, Iw)
+        M_gravity = cross(np.einsum("nij,j->ni", R, p_com), np.broadcast_to(m * g, w.shape))
+        for j in range(3):
+            col = 3 * i + j
+            parts["inertial"][:, col] = dot(axes[j], M_inertial)
+            parts["gravity"][:, col] = -dot(axes[j], M_gravity)
+            parts["aerodynamic"][:, col] = -dot(axes[j], aero_moment[i])
+    torque = parts["inertial"] + parts["gravity"] + parts["aerodynamic"]
+    return HoverResult(params=params, time=t, joint_names=source.joint_names, q=q, v=v,
+                       torque=torque, torque_parts=parts, joint_power=torque * v,
+                       aero_power=aero_power, aero_force=aero_force, own_vertical_force=own,
+                       vertical_force=used, surface_vertical_force=surf_v,
+                       blade_elements_per_wing=n_el)
+
+
+class VerticalForceTraceSource(LeafSystem):
+    """Drake source of a vertical-force trace F(t) [N], output port ``vertical_force``.
+
+    trace: callable taking time t [s] (a numpy scalar) and returning F [N]
+    """
+
+    def __init__(self, trace):
+        super().__init__()
+        self._trace = trace
+        self._out = self.DeclareVectorOutputPort(
+            "vertical_force", 1,
+            lambda c, o: o.SetFromVector([float(self._trace(np.array(c.get_time())))]))
+
+    def get_vertical_force_output_port(self):
+        return self._out
+
+
+@dataclass
+class HoverDiagram:
+    """The built Diagram and handles to its parts and loggers."""
+
+    diagram: object
+    plant: object
+    kinematics: object
+    driver: object
+    aerodynamics: object | None
+    loggers: dict
+
+
+def build_hover_diagram(params: FlapperParameters, *, samples: int = 1000,
+                        vertical_force: str = "trace", aerodynamics: bool = True,
+                        coefficients: CoefficientModel | None = None,
+                        elements_per_wing: int | None = None, builder=None) -> HoverDiagram:
+    """Kinematics → driver → plant (body welded), blade-element aerodynamics, loggers.
+
+    Pass ``builder`` to add the systems to your own DiagramBuilder (the diagram is then
+    not built here and ``HoverDiagram.diagram`` is None).
+    """
+    from pydrake.multibody.plant import MultibodyPlant
+    from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.primitives import LogVectorOutput
+
+    if vertical_force not in VERTICAL_FORCE_SOURCES:
+        raise ValueError(f"vertical_force = {vertical_force!r} is not allowed: choose one of "
+                         f"{', '.join(VERTICAL_FORCE_SOURCES)}")
+    samples = require_int_at_least("samples", samples, 4)
+    own_builder = builder is None
+    builder = builder or DiagramBuilder()
+    plant = builder.AddSystem(MultibodyPlant(time_step=0.0))
+    plant.set_name("plant")
+    add_flapper(plant, params, weld_body=True)
+    plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, -params.gravity])
+    plant.Finalize()
+    source = hover_kinematics(params)
+    kin = builder.AddSystem(KinematicsSourceSystem(source))
+    driver = builder.AddSystem(_driver(plant, source.joint_names))
+    builder.Connect(plant.get_state_output_port(), driver.get_plant_state_input_port())
+    builder.Connect(kin.get_desired_state_output_port(), driver.get_desired_state_input_port())
+    builder.Connect(kin.get_desired_accelerations_output_port(),
+                    driver.get_desired_accelerations_input_port())
+    builder.Connect(driver.get_generalized_forces_output_port(),
+                    plant.get_applied_generalized_force_input_port())
+    period = 1.0 / params.kinematics.wingbeat_frequency / samples
+    loggers = {
+        "q": LogVectorOutput(kin.get_desired_positions_output_port(), builder, period),
+        "state": LogVectorOutput(plant.get_state_output_port(), builder, period),
+        "torque": LogVectorOutput(driver.get_joint_torques_output_port(), builder, period),
+        "torque_parts": LogVectorOutput(driver.get_joint_torque_components_output_port(),
+                                        builder, period),
+        "joint_power": LogVectorOutput(driver.get_joint_powers_output_port(), builder, period),
+    }
+    aero = None
+    if aerodynamics:
+        from .driver import PrescribedBodyAccelerations
+        surfaces = hover_surfaces(params, elements_per_wing)
+        aero = builder.AddSystem(BladeElementAerodynamics(
+            plant, surfaces, aero_settings(params, coefficients), twist_channels=len(surfaces)))
+        acc = builder.AddSystem(PrescribedBodyAccelerations(plant, source.joint_names))
+        builder.Connect(plant.get_state_output_port(), acc.get_plant_state_input_port())
+        builder.Connect(kin.get_desired_accelerations_output_port(),
+                        acc.get_desired_accelerations_input_port())
+        builder.Connect(plant.get_body_poses_output_port(), aero.get_body_poses_input_port())
+        builder.Connect(plant.get_body_spatial_velocities_output_port(),
+                        aero.get_body_spatial_velocities_input_port())
+        builder.Connect(acc.get_body_spatial_accelerations_output_port(),
+                        aero.get_body_spatial_accelerations_input_port())
+        builder.Connect(kin.get_wing_twist_output_port(), aero.get_wing_twist_input_port())
+        if vertical_force == "trace":
+            trace = builder.AddSystem(VerticalForceTraceSource(vertical_force_trace(params)))
+            builder.Connect(trace.get_vertical_force_output_port(),
+                            aero.get_vertical_force_input_port())
+        builder.Connect(aero.get_spatial_forces_output_port(),
+                        plant.get_applied_spatial_force_input_port())
+        builder.Connect(aero.get_spatial_forces_output_port(),
+                        driver.get_applied_spatial_forces_input_port())
+        loggers["aero_power"] = LogVectorOutput(aero.get_power_components_output_port(),
+                                                builder, period)
+        loggers["aero_force"] = LogVectorOutput(aero.get_force_components_output_port(),
+                                                builder, period)
+        loggers["vertical_force"] = LogVectorOutput(aero.get_vertical_force_output_port(),
+                                                    builder, period)
+        loggers["surface_vertical_force"] = LogVectorOutput(
+            aero.get_surface_vertical_forces_output_port(), builder, period)
+    diagram = builder.Build() if own_builder else None
+    return HoverDiagram(diagram=diagram, plant=plant, kinematics=kin, driver=driver,
+                        aerodynamics=aero, loggers=loggers)
+
+
+def _driver(plant, joint_names):
+    from .driver import PrescribedMotionDriver
+    return PrescribedMotionDriver(plant, joint_names)
+
+
+def _set_prescribed_state(hd: HoverDiagram, plant_ctx, t: float):
+    source = hd.kinematics.source
+    q, v, _ = source.evaluate(np.array([t]))
+    for k, name in enumerate(source.joint_names):
+        j = hd.plant.GetJointByName(name)
+        j.set_angle(plant_ctx, q[0, k])
+        j.set_angular_rate(plant_ctx, v[0, k])
+
+
+def _result_from_series(hd: HoverDiagram, params: FlapperParameters, t, series: dict,
+                        elements_per_wing) -> HoverResult:
+    """Assemble a HoverResult from per-port time series shaped (samples, port size)."""
+    source = hd.kinematics.source
+    n = len(source.joint_names)
+    nq = hd.plant.num_positions()
+    state = series["state"]
+    q_idx = [hd.plant.GetJointByName(nm).position_start() for nm in source.joint_names]
+    parts = {k: series["torque_parts"][:, i * n:(i + 1) * n]
+             for i, k in enumerate(("inertial", "gravity", "aerodynamic"))}
+    if hd.aerodynamics is not None:
+        ap, af, vf = series["aero_power"], series["aero_force"], series["vertical_force"]
+        aero_power = {k: ap[:, i] for i, k in enumerate(POWER_COMPONENTS)}
+        aero_force = {k: af[:, 3 * i:3 * i + 3] for i, k in enumerate(FORCE_COMPONENTS)}
+        own, used, surf_v = vf[:, 0], vf[:, 1], series["surface_vertical_force"].T
+        n_el = hd.aerodynamics.surfaces[0].count
+    else:
+        aero_power = {k: np.zeros(t.size) for k in POWER_COMPONENTS}
+        aero_force = {k: np.zeros((t.size, 3)) for k in FORCE_COMPONENTS}
+        own = used = np.zeros(t.size)
+        surf_v = np.zeros((len(params.wing_sides), t.size))
+        n_el = elements_per_wing or params.aero.blade_elements_per_wing
+    result = HoverResult(params=params, time=t, joint_names=source.joint_names,
+                         q=state[:, q_idx], v=state[:, nq:][:, hd.driver.velocity_indices],
+                         torque=series["torque"], torque_parts=parts,
+                         joint_power=series["joint_power"], aero_power=aero_power,
+                         aero_force=aero_force, own_vertical_force=own, vertical_force=used,
+                         surface_vertical_force=surf_v, blade_elements_per_wing=n_el)
+    result.extra["tracking_error_rad"] = float(np.max(np.abs(state[:, q_idx] - series["q"])))
+    return result
+
+
+def evaluate_hover_diagram(params: FlapperParameters, *, samples: int = 1000,
+                           vertical_force: str = "trace", aerodynamics: bool = True,
+                           coefficients: CoefficientModel | None = None,
+                           elements_per_wing: int | None = None) -> HoverResult:
+    """One wingbeat through the Drake Diagram, replayed: at each sample time the plant is
+    put in the prescribed state and every logged port is evaluated.
+
+    With the body welded and every joint prescribed there is nothing left to integrate,
+    so this is the Diagram's exact answer (no integration or tracking error); it is what
+    the closed-form and batch-agreement tests use. :func:`simulate_hover` integrates.
+    """
+    hd = build_hover_diagram(params, samples=samples, vertical_force=vertical_force,
+                             aerodynamics=aerodynamics, coefficients=coefficients,
+                             elements_per_wing=elements_per_wing)
+    ctx = hd.diagram.CreateDefaultContext()
+    plant_ctx = hd.plant.GetMyMutableContextFromRoot(ctx)
+    t = sample_times(params, samples)
+    rows = {k: [] for k in hd.loggers}
+    ports = _logged_ports(hd)
+    for tk in t:
+        ctx.SetTime(tk)
+        _set_prescribed_state(hd, plant_ctx, tk)
+        for k, (system, port) in ports.items():
+            rows[k].append(np.array(port.Eval(system.GetMyContextFromRoot(ctx)), copy=True))
+    series = {k: np.array(v) for k, v in rows.items()}
+    return _result_from_series(hd, params, t, series, elements_per_wing)
+
+
+def _logged_ports(hd: HoverDiagram) -> dict:
+    """The output port each logger records, with its system."""
+    d = hd.driver
+    ports = {"q": (hd.kinematics, hd.kinematics.get_desired_positions_output_port()),
+             "state": (hd.plant, hd.plant.get_state_output_port()),
+             "torque": (d, d.get_joint_torques_output_port()),
+             "torque_parts": (d, d.get_joint_torque_components_output_port()),
+             "joint_power": (d, d.get_joint_powers_output_port())}
+    a = hd.aerodynamics
+    if a is not None:
+        ports.update({"aero_power": (a, a.get_power_components_output_port()),
+                      "aero_force": (a, a.get_force_components_output_port()),
+                      "vertical_force": (a, a.get_vertical_force_output_port()),
+                      "surface_vertical_force": (a, a.get_surface_vertical_forces_output_port())})
+    return ports
+
+
+def simulate_hover(params: FlapperParameters, *, samples: int = 1000, vertical_force: str = "trace",
+                   aerodynamics: bool = True, coefficients: CoefficientModel | None = None,
+                   elements_per_wing: int | None = None, steps_per_sample: int = 1) -> HoverResult:
+    """One wingbeat through the Drake Diagram (Simulator + loggers), as a HoverResult.
+
+    The plant is integrated with fixed-step third-order Runge–Kutta, ``steps_per_sample``
+    steps between log samples; the driver's PD correction keeps the joints on their
+    prescription (``extra["tracking_error_rad"]`` reports the largest deviation).
+    """
+    from pydrake.systems.analysis import Simulator
+
+    steps_per_sample = require_int_at_least("steps_per_sample", steps_per_sample, 1)
+    hd = build_hover_diagram(params, samples=samples, vertical_force=vertical_force,
+                             aerodynamics=aerodynamics, coefficients=coefficients,
+                             elements_per_wing=elements_per_wing)
+    sim = Simulator(hd.diagram)
+    ctx = sim.get_mutable_context()
+    _set_prescribed_state(hd, hd.plant.GetMyMutableContextFromRoot(ctx), 0.0)
+    integrator = sim.get_mutable_integrator()
+    h = 1.0 / params.kinematics.wingbeat_frequency / samples / steps_per_sample
+    integrator.set_fixed_step_mode(True)
+    integrator.set_maximum_step_size(h)
+    integrator.request_initial_step_size_target(h)
+    sim.Initialize()
+    T = 1.0 / params.kinematics.wingbeat_frequency
+    sim.AdvanceTo(T * (1.0 - 0.5 / samples))
+    logs = {k: lg.FindLog(ctx) for k, lg in hd.loggers.items()}
+    t = logs["torque"].sample_times()[:samples]
+    series = {k: log.data()[:, :samples].T for k, log in logs.items()}
+    return _result_from_series(hd, params, t, series, elements_per_wing)

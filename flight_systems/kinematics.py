@@ -1,0 +1,301 @@
+"""Prescribed wing kinematics: angle schedules, kinematics sources and the Drake source system.
+
+Contract for implementers of :class:`KinematicsSource`: ``joint_names`` lists the plant
+joints the source drives (one revolute/prismatic coordinate each); ``evaluate(t)`` takes
+an array of times [s] and returns positions, velocities and accelerations, each shaped
+``(len(t), len(joint_names))`` in SI units (rad, rad/s, rad/s² for revolute joints), with
+the velocities and accelerations the exact time derivatives of the positions;
+``twist(t)`` returns the tip-minus-root twist angle of each wing and its rate, shaped
+``(len(t), n_twist)`` twice [rad, rad/s] (zeros when the wings are rigid).
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
+
+from .validation import require_finite, require_nonnegative, require_positive, require_range
+
+
+class AngleSchedule(ABC):
+    """A scalar angle θ(t) [rad] with exact first and second derivatives."""
+
+    @abstractmethod
+    def evaluate(self, t) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """θ [rad], θ̇ [rad/s], θ̈ [rad/s²] at times t [s] (arrays shaped like t)."""
+
+
+@dataclass(frozen=True)
+class FourierSeries(AngleSchedule):
+    """θ(t) = offset + Σ_k [a_k cos(2πkft) + b_k sin(2πkft)], k = 1, 2, …
+
+    frequency: wingbeat frequency f [Hz]
+    offset: mean angle [rad]
+    cosine, sine: coefficients a_k, b_k of harmonic k = 1, 2, … [rad]
+
+    The harmonic stroke of Ingersoll & Lentink 2018, Eqn A6b, φ = −Φ cos 2πft, is
+    ``FourierSeries(f, 0, cosine=(-Φ,))``.
+    """
+
+    frequency: float
+    offset: float = 0.0
+    cosine: tuple = ()
+    sine: tuple = ()
+
+    def __post_init__(self):
+        require_positive("wingbeat_frequency", self.frequency, "Hz")
+        require_finite("offset", self.offset)
+        for c in tuple(self.cosine) + tuple(self.sine):
+            require_finite("Fourier coefficient", c)
+
+    def evaluate(self, t):
+        t = np.asarray(t, dtype=float)
+        theta = np.full_like(t, self.offset)
+        dtheta = np.zeros_like(t)
+        ddtheta = np.zeros_like(t)
+        n = max(len(self.cosine), len(self.sine))
+        for k in range(1, n + 1):
+            a = self.cosine[k - 1] if k <= len(self.cosine) else 0.0
+            b = self.sine[k - 1] if k <= len(self.sine) else 0.0
+            w = 2.0 * np.pi * k * self.frequency
+            c, s = np.cos(w * t), np.sin(w * t)
+            theta += a * c + b * s
+            dtheta += w * (-a * s + b * c)
+            ddtheta += -w * w * (a * c + b * s)
+        return theta, dtheta, ddtheta
+
+
+@dataclass(frozen=True)
+class SmoothedSquare(AngleSchedule):
+    """θ(t) = mean + amplitude · tanh(C sin(2πft + δ)) / tanh(C).
+
+    A plateau-and-flip wave (Berman & Wang 2007, *J. Fluid Mech.* 582:153, Eqn 2.3) for wing
+    pitch: the wing holds a constant angle through mid-stroke and rotates near reversal;
+    C → 0 gives a pure harmonic, large C a square wave.
+
+    frequency: f [Hz]; mean: θ at the flips [rad]; amplitude: half the change [rad]
+    sharpness: C [-], > 0; phase: δ [rad] (δ > 0 rotates the wing earlier)
+    """
+
+    frequency: float
+    mean: float
+    amplitude: float
+    sharpness: float = 1.0
+    phase: float = 0.0
+
+    def __post_init__(self):
+        require_positive("wingbeat_frequency", self.frequency, "Hz")
+        require_finite("pitch mean", self.mean)
+        require_finite("pitch amplitude", self.amplitude)
+        require_positive("pitch_sharpness", self.sharpness)
+        require_finite("pitch_phase", self.phase)
+
+    def evaluate(self, t):
+        t = np.asarray(t, dtype=float)
+        w = 2.0 * np.pi * self.frequency
+        C = self.sharpness
+        psi = w * t + self.phase
+        s, c = np.sin(psi), np.cos(psi)
+        th = np.tanh(C * s)
+        sech2 = 1.0 - th * th
+        g = self.amplitude / np.tanh(C)
+        theta = self.mean + g * th
+        dtheta = g * C * sech2 * c * w
+        ddtheta = g * C * w * w * sech2 * (-2.0 * C * th * c * c - s)
+        return theta, dtheta, ddtheta
+
+
+def pitch_from_angles_of_attack(frequency: float, aoa_downstroke: float, aoa_upstroke: float,
+                                sharpness: float = 1.0, phase: float = 0.0) -> SmoothedSquare:
+    """Wing-pitch schedule that sets the geometric angle of attack at mid-stroke.
+
+    With the stroke φ = −Φ cos 2πft the downstroke is 0 < t < T/2. The pitch joint η
+    rotates the chord about the span, leading edge up for η > 0; on the downstroke the
+    geometric angle of attack is η, on the (inverted) upstroke π − η. So η = α_down at
+    mid-downstroke and π − α_up at mid-upstroke.
+
+    aoa_downstroke, aoa_upstroke: geometric angle of attack at mid-stroke [rad], in (0, π/2]
+    """
+    require_range("aoa_downstroke", aoa_downstroke, 0.0, np.pi / 2, low_open=True, unit="rad")
+    require_range("aoa_upstroke", aoa_upstroke, 0.0, np.pi / 2, low_open=True, unit="rad")
+    mean = 0.5 * (aoa_downstroke + np.pi - aoa_upstroke)
+    amplitude = 0.5 * (aoa_downstroke - (np.pi - aoa_upstroke))
+    return SmoothedSquare(frequency, mean, amplitude, sharpness, phase)
+
+
+class KinematicsSource(ABC):
+    """Base class for anything that prescribes joint trajectories (see module docstring)."""
+
+    @property
+    @abstractmethod
+    def joint_names(self) -> tuple[str, ...]:
+        """Names of the plant joints driven, in output order."""
+
+    @abstractmethod
+    def evaluate(self, t) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """q, q̇, q̈ at times t, each shaped (len(t), len(joint_names))."""
+
+    @property
+    def twist_count(self) -> int:
+        """Number of twist channels (one per wing that twists)."""
+        return 0
+
+    def twist(self, t) -> tuple[np.ndarray, np.ndarray]:
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        z = np.zeros((t.size, self.twist_count))
+        return z, z.copy()
+
+    @property
+    def period(self) -> float | None:
+        """Wingbeat period T [s] where the motion is periodic, else None."""
+        return None
+
+
+@dataclass(frozen=True)
+class WingJointNames:
+    """Names of one wing's shoulder joints in the plant (stroke φ, deviation γ, pitch η)."""
+
+    stroke: str
+    deviation: str
+    pitch: str
+
+
+@dataclass(frozen=True)
+class HarmonicWingbeat(KinematicsSource):
+    """Mirror-symmetric flapping: every wing follows the same stroke, deviation and pitch.
+
+    The stroke is harmonic, φ = −Φ cos 2πft (Ingersoll & Lentink 2018, Eqn A6b); deviation
+    and pitch are user-set :class:`AngleSchedule` objects (default: no deviation, constant
+    pitch η = π/2, i.e. the wing edge-on to the horizontal). Linear spanwise twist: tip
+    twist θ_t(t) from ``twist`` (None: rigid wing); an element at radius r twists by
+    (r/R) θ_t (Eqn A4e).
+
+    frequency: wingbeat frequency f [Hz]
+    stroke_amplitude: Φ, half the swept angle [rad], in (0, π/2]
+    wings: joint names of each wing
+    """
+
+    frequency: float
+    stroke_amplitude: float
+    wings: tuple
+    deviation: AngleSchedule | None = None
+    pitch: AngleSchedule | None = None
+    twist_schedule: AngleSchedule | None = None
+    _stroke: FourierSeries = field(init=False, repr=False)
+
+    def __post_init__(self):
+        require_positive("wingbeat_frequency", self.frequency, "Hz")
+        require_range("stroke_amplitude", self.stroke_amplitude, 0.0, np.pi / 2,
+                      low_open=True, unit="rad")
+        if len(self.wings) == 0:
+            raise ValueError("wings = () is not allowed: give at least one wing's joint names")
+        object.__setattr__(self, "_stroke",
+                           FourierSeries(self.frequency, 0.0, cosine=(-self.stroke_amplitude,)))
+
+    @property
+    def period(self) -> float:
+        return 1.0 / self.frequency
+
+    @property
+    def joint_names(self):
+        return tuple(n for w in self.wings for n in (w.stroke, w.deviation, w.pitch))
+
+    def evaluate(self, t):
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        parts = [self._stroke.evaluate(t)]
+        parts.append(self.deviation.evaluate(t) if self.deviation is not None
+                     else (np.zeros_like(t),) * 3)
+        parts.append(self.pitch.evaluate(t) if self.pitch is not None
+                     else (np.full_like(t, np.pi / 2), np.zeros_like(t), np.zeros_like(t)))
+        out = []
+        for k in range(3):
+            one_wing = np.stack([p[k] for p in parts], axis=-1)
+            out.append(np.tile(one_wing, (1, len(self.wings))))
+        return tuple(out)
+
+    @property
+    def twist_count(self) -> int:
+        return len(self.wings)
+
+    def twist(self, t):
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        if self.twist_schedule is None:
+            z = np.zeros((t.size, len(self.wings)))
+            return z, z.copy()
+        th, dth, _ = self.twist_schedule.evaluate(t)
+        n = len(self.wings)
+        return np.tile(th[:, None], (1, n)), np.tile(dth[:, None], (1, n))
+
+
+class KinematicsSourceSystem(LeafSystem):
+    """Drake source of prescribed joint motion, from any :class:`KinematicsSource`.
+
+    Output ports (all in the source's ``joint_names`` order):
+
+    - ``desired_positions`` q_d [rad]
+    - ``desired_velocities`` q̇_d [rad/s]
+    - ``desired_accelerations`` q̈_d [rad/s²]
+    - ``desired_state`` [q_d; q̇_d]
+    - ``wing_twist`` [θ_t (one per twist channel); θ̇_t] [rad, rad/s]
+    """
+
+    def __init__(self, source: KinematicsSource):
+        super().__init__()
+        self._source = source
+        n = len(source.joint_names)
+        self._n = n
+        self._cache = self.DeclareCacheEntry(
+            "prescribed motion at t",
+            ValueProducer(allocate=AbstractValue.Make(object()).Clone, calc=self._calc_motion),
+            {self.time_ticket()})
+        self._positions = self.DeclareVectorOutputPort(
+            "desired_positions", BasicVector(n), lambda c, o: o.SetFromVector(self._eval(c)[0]))
+        self._velocities = self.DeclareVectorOutputPort(
+            "desired_velocities", BasicVector(n), lambda c, o: o.SetFromVector(self._eval(c)[1]))
+        self._accelerations = self.DeclareVectorOutputPort(
+            "desired_accelerations", BasicVector(n),
+            lambda c, o: o.SetFromVector(self._eval(c)[2]))
+        self._state = self.DeclareVectorOutputPort(
+            "desired_state", BasicVector(2 * n),
+            lambda c, o: o.SetFromVector(np.concatenate(self._eval(c)[:2])))
+        m = source.twist_count
+        self._twist = self.DeclareVectorOutputPort(
+            "wing_twist", BasicVector(max(2 * m, 1)), self._calc_twist)
+
+    @property
+    def source(self) -> KinematicsSource:
+        return self._source
+
+    def _calc_motion(self, context, value):
+        q, v, a = self._source.evaluate(np.array([context.get_time()]))
+        value.set_value((q[0], v[0], a[0]))
+
+    def _eval(self, context):
+        return self._cache.Eval(context)
+
+    def _calc_twist(self, context, output):
+        m = self._source.twist_count
+        if m == 0:
+            output.SetFromVector([0.0])
+            return
+        th, dth = self._source.twist(np.array([context.get_time()]))
+        output.SetFromVector(np.concatenate([th[0], dth[0]]))
+
+    def get_desired_positions_output_port(self):
+        return self._positions
+
+    def get_desired_velocities_output_port(self):
+        return self._velocities
+
+    def get_desired_accelerations_output_port(self):
+        return self._accelerations
+
+    def get_desired_state_output_port(self):
+        return self._state
+
+    def get_wing_twist_output_port(self):
+        return self._twist

@@ -1,0 +1,197 @@
+"""Animal models: where they live, their SDF, and adding them to a MultibodyPlant.
+
+Frames (Drake monogram notation; see README, "Notation"): W world (z up), B body (x
+forward, y left, z up), and for each wing side ∈ {right, left} the links
+``<side>_stroke_link`` and ``<side>_deviation_link`` and the wing body ``<side>_wing``,
+all with origin at the shoulder Sh. The wing frame has x along the chord towards the
+leading edge, z normal to the wing ("top"), and the span along −y (right wing) or +y
+(left wing). Shoulder joints, in order: stroke φ about B z (mirror: −z), deviation γ
+(tip up for γ > 0), pitch η about the span (leading edge up for η > 0). At zero angles
+the wing lies flat with its span sideways. These match Ingersoll & Lentink 2018, Eqns
+A2a–b for the right wing with their x ↦ our −y.
+"""
+
+from __future__ import annotations
+
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from .parameters import MODELS_PACKAGE, FlapperParameters, load_flapper
+
+#: Axes of the three shoulder joints per side, in the parent link frame.
+SHOULDER_AXES = {
+    "right": {"stroke": (0, 0, 1), "deviation": (-1, 0, 0), "pitch": (0, -1, 0)},
+    "left": {"stroke": (0, 0, -1), "deviation": (1, 0, 0), "pitch": (0, -1, 0)},
+}
+SPAN_SIGN = {"right": -1.0, "left": 1.0}
+SHOULDER_JOINTS = ("stroke", "deviation", "pitch")
+#: Radius of gyration of the wing mass normal to its plane [m] (estimate: feather shafts and
+#: camber give the wing ~1 mm of depth; it changes the inertia about the normal by < 1 %).
+WING_THICKNESS_GYRATION = 0.5e-3
+
+
+def models_directory() -> Path:
+    """Folder holding the bundled models (``sdf/`` in a checkout; installed with the package)."""
+    try:
+        d = resources.files(MODELS_PACKAGE)
+        path = Path(str(d))
+        if path.is_dir():
+            return path
+    except ModuleNotFoundError:
+        pass
+    path = Path(__file__).resolve().parent.parent / "sdf"
+    if path.is_dir():
+        return path
+    raise FileNotFoundError("the bundled model folder (sdf/) was not found; reinstall flight-systems")
+
+
+def available_models() -> list[str]:
+    return sorted(p.parent.name for p in models_directory().glob("*/parameters.toml"))
+
+
+def model_parameters_path(model: str | Path) -> Path:
+    """Resolve a bundled model name (``anna_hummingbird``) or a path to its parameters file."""
+    model = str(model)
+    candidate = Path(model)
+    if candidate.suffix == ".toml" or candidate.is_dir() or "/" in model:
+        path = candidate / "parameters.toml" if candidate.is_dir() else candidate
+        if not path.is_file():
+            raise FileNotFoundError(f"model = {model!r}: file {str(path)!r} does not exist")
+        return path
+    path = models_directory() / model / "parameters.toml"
+    if not path.is_file():
+        raise FileNotFoundError(
+            f"model = {model!r} is not a bundled model; available: {', '.join(available_models())}"
+            " (or give the path of a parameters.toml)")
+    return path
+
+
+def load_model(model: str | Path = "anna_hummingbird") -> FlapperParameters:
+    """Load a flapper model's parameters by bundled name or path."""
+    return load_flapper(model_parameters_path(model))
+
+
+def _inertial(mass, ixx, iyy, izz, pose=(0, 0, 0)):
+    return (f"<inertial><pose>{pose[0]:.9g} {pose[1]:.9g} {pose[2]:.9g} 0 0 0</pose>"
+            f"<mass>{mass:.9g}</mass><inertia><ixx>{ixx:.9g}</ixx><iyy>{iyy:.9g}</iyy>"
+            f"<izz>{izz:.9g}</izz><ixy>0</ixy><ixz>0</ixz><iyz>0</iyz></inertia></inertial>")
+
+
+def wing_inertia(params: FlapperParameters, side: str, about: str = "shoulder"):
+    """Mass, centre of mass p_ShWcm_W and rotational inertia of one wing in its own frame.
+
+    Returns (m, p_com (3,), I (3, 3)) with I about the shoulder (``about="shoulder"``) or
+    about the centre of mass (``about="com"``) [kg, m, kg m²]. About the shoulder: I (the
+    paper's, Ingersoll & Lentink 2018, Eqn A7b) about the chord axis, I_p about the span,
+    I + I_p − 2 m t² about the normal (t = ``WING_THICKNESS_GYRATION``).
+    """
+    w = params.wing
+    m = w.mass
+    t2 = WING_THICKNESS_GYRATION ** 2
+    I_sh = np.diag([w.moment_of_inertia, w.pitch_inertia,
+                    w.moment_of_inertia + w.pitch_inertia - 2.0 * m * t2])
+    p_com = np.array([0.0, SPAN_SIGN[side] * w.r1_mass * w.length, 0.0])
+    if about == "shoulder":
+        return m, p_com, I_sh
+    shift = m * (p_com @ p_com * np.eye(3) - np.outer(p_com, p_com))
+    return m, p_com, I_sh - shift
+
+
+def flapper_sdf(params: FlapperParameters) -> str:
+    """SDFormat text of a flapper: an ellipsoidal body and two mirror-image rigid wings.
+
+    Wing inertia (about the shoulder, wing frame): I about the chord axis (the paper's I,
+    Ingersoll & Lentink 2018, Eqn A7b), the pitch inertia I_p about the span, and
+    I + I_p − 2 m t² about the normal, where t = ``WING_THICKNESS_GYRATION`` spreads the
+    mass slightly out of the wing plane so the inertia is strictly physical (a flat
+    plate's I_zz = I_xx + I_yy sits on the triangle-inequality boundary, which SDFormat
+    rejects); the centre of mass sits at r̂1(m) R along the span.
+    The stroke and deviation links are massless (the wing carries all the mass).
+    """
+    w = params.wing
+    a, b, c = params.body_semi_axes
+    mb = params.body_mass
+    body_inertial = _inertial(mb, mb * (b * b + c * c) / 5, mb * (a * a + c * c) / 5,
+                              mb * (a * a + b * b) / 5)
+    lines = ['<?xml version="1.0"?>',
+             "<!-- Generated by sdf/<model>/generate_sdf.py from parameters.toml; do not edit. -->",
+             '<sdf version="1.9">', f'<model name="{params.name}">',
+             f'<link name="{params.body_name}">{body_inertial}',
+             f'<visual name="torso"><geometry><ellipsoid><radii>{a:.9g} {b:.9g} {c:.9g}</radii>'
+             "</ellipsoid></geometry></visual></link>"]
+    sx, sy, sz = params.shoulder_offset
+    for side in params.wing_sides:
+        mirror = -1.0 if side == "right" else 1.0
+        pose = f"{sx:.9g} {mirror * sy:.9g} {sz:.9g} 0 0 0"
+        span = SPAN_SIGN[side]
+        axes = SHOULDER_AXES[side]
+        chain = [params.body_name, f"{side}_stroke_link", f"{side}_deviation_link", f"{side}_wing"]
+        for link in chain[1:3]:
+            lines.append(f'<link name="{link}"><pose relative_to="{params.body_name}">{pose}</pose>'
+                         f"{_inertial(0.0, 0.0, 0.0, 0.0)}</link>")
+        half_chord = 0.5 * w.planform.mean_chord
+        _, p_com, i_com = wing_inertia(params, side, about="com")
+        lines.append(
+            f'<link name="{side}_wing"><pose relative_to="{params.body_name}">{pose}</pose>'
+            f"{_inertial(w.mass, i_com[0, 0], i_com[1, 1], i_com[2, 2], p_com)}"
+            f'<visual name="{side}_planform"><pose>0 {span * w.length / 2:.9g} 0 0 0 0</pose>'
+            f"<geometry><box><size>{2 * half_chord:.9g} {w.length:.9g} 0.0005</size></box>"
+            "</geometry></visual></link>")
+        for joint, parent, child in zip(SHOULDER_JOINTS, chain[:-1], chain[1:]):
+            ax = axes[joint]
+            lines.append(
+                f'<joint name="{side}_{joint}" type="revolute"><parent>{parent}</parent>'
+                f"<child>{child}</child><axis><xyz>{ax[0]} {ax[1]} {ax[2]}</xyz>"
+                "<limit><effort>0</effort></limit></axis></joint>")
+    lines += ["</model>", "</sdf>", ""]
+    return "\n".join(lines)
+
+
+def add_flapper(plant, params: FlapperParameters, *, weld_body: bool = True,
+                use_model_file: bool = True):
+    """Add a flapper to ``plant`` (before Finalize) and return its model instance.
+
+    use_model_file: parse the model's own SDF file unless ``params`` change something the
+        SDF holds (masses, inertias, lengths), in which case SDF generated from ``params``
+        (:func:`flapper_sdf`) is parsed instead.
+    weld_body: weld the body frame B to the world frame W at the origin (hovering on a
+        force balance, as in the seed's body-fixed analysis).
+    """
+    from pydrake.multibody.parsing import Parser
+
+    parser = Parser(plant)
+    text = flapper_sdf(params)
+    path = params.sdf_path
+    as_loaded = None
+    if use_model_file and path is not None and params.directory is not None:
+        if not path.is_file():
+            raise FileNotFoundError(f"model {params.name!r}: SDF file {str(path)!r} does not exist")
+        as_loaded = load_flapper(params.directory / "parameters.toml")
+    if as_loaded is not None and flapper_sdf(as_loaded) == text:
+        (instance,) = parser.AddModels(str(path))
+    else:
+        (instance,) = parser.AddModels(file_contents=text, file_type="sdf")
+    check_wing_joints(plant, params, instance)
+    if weld_body:
+        plant.WeldFrames(plant.world_frame(), plant.GetFrameByName(params.body_name, instance))
+    return instance
+
+
+def check_wing_joints(plant, params: FlapperParameters, instance):
+    """Raise ValueError naming the first shoulder joint or body the model lacks."""
+    if not plant.HasBodyNamed(params.body_name, instance):
+        raise ValueError(f"model {params.name!r} has no body named {params.body_name!r}")
+    for side in params.wing_sides:
+        for joint in SHOULDER_JOINTS:
+            name = params.joint_name(side, joint)
+            if not plant.HasJointNamed(name, instance):
+                raise ValueError(f"model {params.name!r} lacks the wing joint {name!r}")
+        if not plant.HasBodyNamed(f"{side}_wing", instance):
+            raise ValueError(f"model {params.name!r} lacks the wing body {side + '_wing'!r}")
+
+
+def wing_span_unit(side: str) -> np.ndarray:
+    """Unit span vector of a wing in its own frame."""
+    return np.array([0.0, SPAN_SIGN[side], 0.0])
