@@ -1,0 +1,91 @@
+"""The flight-systems CLI: JSON schema, table, plot, and one-line errors with exit 2."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from flight_systems.cli import main
+
+KEYS = {"model", "wingbeat_frequency_hz", "stroke_amplitude_rad", "blade_elements_per_wing",
+        "power_w_per_kg", "peak_inertial_torque_n_m", "temporal_cost_factor", "weight_support",
+        "upstroke_weight_support_fraction", "muscle_power_w_per_kg_muscle"}
+
+
+def run(capsys, *args):
+    code = main(["hover", *args])
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def test_hover_json_schema(capsys):
+    code, out, _ = run(capsys, "--json", "--samples", "200")
+    assert code == 0
+    d = json.loads(out)
+    assert KEYS <= set(d)
+    assert {"induced", "profile", "rotational", "added_mass", "aerodynamic", "inertial_peak",
+            "total_peak"} <= set(d["power_w_per_kg"])
+    for m in ("pectoralis", "supracoracoideus"):
+        assert set(d["muscle_power_w_per_kg_muscle"][m]) == {"no_storage", "perfect_storage"}
+    assert d["wingbeat_frequency_hz"] == 41.0 and d["blade_elements_per_wing"] == 100
+
+
+def test_options_change_the_answer(capsys):
+    _, a, _ = run(capsys, "--json", "--samples", "200")
+    _, b, _ = run(capsys, "--json", "--samples", "200", "--frequency", "45", "--elements", "50")
+    a, b = json.loads(a), json.loads(b)
+    assert b["wingbeat_frequency_hz"] == 45.0 and b["blade_elements_per_wing"] == 50
+    # inertial peak power scales as f³ (Eqn A7j)
+    assert b["power_w_per_kg"]["inertial_peak"] / a["power_w_per_kg"]["inertial_peak"] == \
+        pytest.approx((45 / 41) ** 3, rel=0.02)
+
+
+def test_diagram_flag_gives_the_same_numbers(capsys):
+    _, a, _ = run(capsys, "--json", "--samples", "100", "--elements", "20")
+    _, b, _ = run(capsys, "--json", "--samples", "100", "--elements", "20", "--diagram")
+    a, b = json.loads(a), json.loads(b)
+    assert b["power_w_per_kg"]["aerodynamic"] == pytest.approx(a["power_w_per_kg"]["aerodynamic"],
+                                                               rel=1e-7)
+
+
+def test_table_and_plot(capsys, tmp_path):
+    png = tmp_path / "hover.png"
+    code, out, _ = run(capsys, "--samples", "200", "--plot", str(png))
+    assert code == 0 and "muscle power" in out and "induced" in out
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    before = png.read_bytes()
+    code, _, err = run(capsys, "--samples", "200", "--plot", str(png))
+    assert code == 2 and "--overwrite" in err and png.read_bytes() == before
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["--frequency", "0"], "wingbeat_frequency"),
+    (["--frequency", "-3"], "wingbeat_frequency"),
+    (["--frequency", "nan"], "finite"),
+    (["--stroke-amplitude", "0"], "stroke_amplitude"),
+    (["--stroke-amplitude", "2"], "stroke_amplitude"),
+    (["--body-mass", "-1"], "body_mass"),
+    (["--wing-mass-fraction", "0"], "wing_mass_fraction"),
+    (["--elements", "0"], "blade_elements_per_wing"),
+    (["--samples", "0"], "samples"),
+    (["--wing-length", "0"], "wing_length"),
+    (["--air-density", "inf"], "air_density"),
+    (["--model", "no_such_bird"], "no_such_bird"),
+    (["--model", "/nonexistent/parameters.toml"], "does not exist"),
+])
+def test_bad_input_is_one_line_exit_2(capsys, args, needle):
+    code, out, err = run(capsys, *args)
+    assert code == 2
+    assert needle in err and len(err.strip().splitlines()) == 1
+    assert "Traceback" not in err
+
+
+def test_console_script_exit_code_and_no_traceback():
+    p = subprocess.run([sys.executable, "-m", "flight_systems.cli", "hover", "--frequency", "0"],
+                       capture_output=True, text=True)
+    assert p.returncode == 2
+    assert "Traceback" not in p.stderr and "wingbeat_frequency" in p.stderr
+    p = subprocess.run([sys.executable, "-m", "flight_systems.cli", "hover", "--elements", "x"],
+                       capture_output=True, text=True)
+    assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1

@@ -1,0 +1,90 @@
+"""Every bundled model parses, flaps one wingbeat with finite state and no warnings."""
+
+import logging
+
+import numpy as np
+import pytest
+from pydrake.multibody.plant import MultibodyPlant
+
+from flight_systems.models import (add_flapper, available_models, flapper_sdf, load_model,
+                                   models_directory)
+from flight_systems.parameters import read_parameter_file
+from flight_systems.hover import simulate_hover
+
+MODELS = available_models()
+
+
+def test_models_are_found():
+    assert "anna_hummingbird" in MODELS
+    assert (models_directory() / "anna_hummingbird" / "anna_hummingbird.sdf").is_file()
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_model_smoke_one_wingbeat(name, caplog, capfd):
+    params = load_model(name)
+    with caplog.at_level(logging.WARNING):
+        plant = MultibodyPlant(0.0)
+        add_flapper(plant, params)
+        plant.Finalize()
+        r = simulate_hover(params, samples=50, steps_per_sample=2, elements_per_wing=20)
+    assert np.all(np.isfinite(r.q)) and np.all(np.isfinite(r.v))
+    assert np.all(np.isfinite(r.torque))
+    assert r.extra["tracking_error_rad"] < 1e-3
+    assert not [rec for rec in caplog.records if rec.levelno >= logging.WARNING]
+    assert "warning" not in capfd.readouterr().err.lower()
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_committed_sdf_is_generated_from_parameters(name):
+    params = load_model(name)
+    assert params.sdf_path.read_text() == flapper_sdf(params), \
+        f"run python sdf/{name}/generate_sdf.py"
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_every_parameter_cites_a_source(name):
+    import tomllib
+    raw = tomllib.loads((models_directory() / name / "parameters.toml").read_text())
+    for section, entries in raw.items():
+        if section == "model":
+            continue
+        for key, entry in entries.items():
+            assert entry["source"].strip(), f"[{section}] {key} has no source"
+            assert entry["unit"].strip()
+
+
+def test_model_wing_inertia_matches_paper(params):
+    plant = MultibodyPlant(0.0)
+    add_flapper(plant, params)
+    plant.Finalize()
+    ctx = plant.CreateDefaultContext()
+    wing = plant.GetBodyByName("right_wing")
+    M = wing.CalcSpatialInertiaInBodyFrame(ctx)  # about the shoulder (body origin)
+    I = M.CalcRotationalInertia().CopyToFullMatrix3()
+    assert I[0, 0] == pytest.approx(2.23e-8, rel=1e-9)  # I&L 2018, A9
+    assert M.get_mass() == pytest.approx(0.0247 * 4.89e-3, rel=1e-12)
+    assert params.wing.r2_mass == pytest.approx(0.265, abs=0.002)  # A7: r2(m) = 0.265
+
+
+def test_entry_without_source_is_refused(tmp_path):
+    f = tmp_path / "parameters.toml"
+    f.write_text('[body]\ntotal_mass = { value = 1.0, unit = "kg" }\n')
+    with pytest.raises(ValueError, match="total_mass"):
+        read_parameter_file(f)
+
+
+def test_missing_file_raises_file_not_found(tmp_path):
+    with pytest.raises(FileNotFoundError, match="does not exist"):
+        load_model(tmp_path / "nope" / "parameters.toml")
+
+
+def test_sdf_lacking_a_wing_joint_is_named(tmp_path, params):
+    import shutil
+    d = tmp_path / "broken"
+    shutil.copytree(params.directory, d)
+    sdf = d / params.sdf_file
+    sdf.write_text(sdf.read_text().replace('name="left_pitch"', 'name="left_twist"'))
+    broken = load_model(d)
+    plant = MultibodyPlant(0.0)
+    with pytest.raises(ValueError, match="left_pitch"):
+        add_flapper(plant, broken)
