@@ -337,7 +337,9 @@ def build_hover_diagram(params: FlapperParameters, *, samples: int = 1000,
     plant.Finalize()
     source = hover_kinematics(params)
     kin = builder.AddSystem(KinematicsSourceSystem(source))
+    kin.set_name("kinematics")
     driver = builder.AddSystem(_driver(plant, source.joint_names))
+    driver.set_name("driver")
     builder.Connect(plant.get_state_output_port(), driver.get_plant_state_input_port())
     builder.Connect(kin.get_desired_state_output_port(), driver.get_desired_state_input_port())
     builder.Connect(kin.get_desired_accelerations_output_port(),
@@ -359,7 +361,9 @@ def build_hover_diagram(params: FlapperParameters, *, samples: int = 1000,
         surfaces = hover_surfaces(params, elements_per_wing)
         aero = builder.AddSystem(BladeElementAerodynamics(
             plant, surfaces, aero_settings(params, coefficients), twist_channels=len(surfaces)))
+        aero.set_name("aerodynamics")
         acc = builder.AddSystem(PrescribedBodyAccelerations(plant, source.joint_names))
+        acc.set_name("body_accelerations")
         builder.Connect(plant.get_state_output_port(), acc.get_plant_state_input_port())
         builder.Connect(kin.get_desired_accelerations_output_port(),
                         acc.get_desired_accelerations_input_port())
@@ -371,6 +375,7 @@ def build_hover_diagram(params: FlapperParameters, *, samples: int = 1000,
         builder.Connect(kin.get_wing_twist_output_port(), aero.get_wing_twist_input_port())
         if vertical_force == "trace":
             trace = builder.AddSystem(VerticalForceTraceSource(vertical_force_trace(params)))
+            trace.set_name("vertical_force_trace")
             builder.Connect(trace.get_vertical_force_output_port(),
                             aero.get_vertical_force_input_port())
         builder.Connect(aero.get_spatial_forces_output_port(),
@@ -385,6 +390,8 @@ def build_hover_diagram(params: FlapperParameters, *, samples: int = 1000,
                                                     builder, period)
         loggers["surface_vertical_force"] = LogVectorOutput(
             aero.get_surface_vertical_forces_output_port(), builder, period)
+    for key, logger in loggers.items():
+        logger.set_name(f"log_{key}")
     diagram = builder.Build() if own_builder else None
     return HoverDiagram(diagram=diagram, plant=plant, kinematics=kin, driver=driver,
                         aerodynamics=aero, loggers=loggers)

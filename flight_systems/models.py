@@ -169,7 +169,7 @@ def add_flapper(plant, params: FlapperParameters, *, weld_body: bool = True,
         if not path.is_file():
             raise FileNotFoundError(f"model {params.name!r}: SDF file {str(path)!r} does not exist")
         as_loaded = load_flapper(params.directory / "parameters.toml")
-    if as_loaded is not None and flapper_sdf(as_loaded) == text:
+    if as_loaded is not None and flapper_sdf(as_loaded) == text:  # params are the file's own
         (instance,) = parser.AddModels(str(path))
     else:
         (instance,) = parser.AddModels(file_contents=text, file_type="sdf")
