@@ -166,7 +166,7 @@ def plot_hover(result, path: Path):
 
 def _run_hover(args):
     from .hover import analyze_hover, evaluate_hover_diagram
-    from .models import load_model
+    from .models import load_model, model_file_is_generated
 
     if args.plot:
         path = Path(args.plot)
@@ -177,7 +177,9 @@ def _run_hover(args):
         if not path.parent.resolve().is_dir():
             raise FileNotFoundError(f"--plot {args.plot!r}: folder {str(path.parent)!r} does not exist")
     params = apply_overrides(load_model(args.model), args)
-    run = evaluate_hover_diagram if args.diagram else analyze_hover
+    # An SDF edited by hand is the truth: evaluate it through the Drake Diagram.
+    use_diagram = args.diagram or not model_file_is_generated(params)
+    run = evaluate_hover_diagram if use_diagram else analyze_hover
     result = run(params, samples=args.samples, vertical_force=args.vertical_force)
     summary = result.summary()
     if args.plot:

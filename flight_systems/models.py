@@ -179,6 +179,19 @@ def add_flapper(plant, params: FlapperParameters, *, weld_body: bool = True,
     return instance
 
 
+def model_file_is_generated(params: FlapperParameters) -> bool:
+    """Parse the model (raising if its SDF is missing or lacks a wing joint) and tell whether
+    the SDF file is exactly what ``params`` generate, i.e. whether the batch analysis, which
+    takes masses and inertias from ``params``, describes the same plant."""
+    from pydrake.multibody.plant import MultibodyPlant
+
+    plant = MultibodyPlant(0.0)
+    add_flapper(plant, params)
+    path = params.sdf_path
+    return path is None or not path.is_file() or path.read_text() == flapper_sdf(
+        load_flapper(params.directory / "parameters.toml"))
+
+
 def check_wing_joints(plant, params: FlapperParameters, instance):
     """Raise ValueError naming the first shoulder joint or body the model lacks."""
     if not plant.HasBodyNamed(params.body_name, instance):
