@@ -24,6 +24,7 @@ from .aerodynamics import (FORCE_COMPONENTS, POWER_COMPONENTS, AeroSettings,
                            wing_surface)
 from .bladeelement import cross, dot, rotational_force_coefficient
 from .coefficients import CoefficientModel
+from .driver import PrescribedBodyAccelerations, PrescribedMotionDriver
 from .kinematics import (FourierSeries, HarmonicWingbeat, KinematicsSourceSystem,
                          SmoothedSquare, WingJointNames, pitch_from_angles_of_attack)
 from .models import SHOULDER_AXES, SHOULDER_JOINTS, add_flapper, wing_inertia, wing_span_unit
@@ -157,7 +158,7 @@ class HoverResult:
             "temporal_cost_factor": analysis.temporal_cost_factor(self.vertical_force, p.weight),
             "weight_support": float(np.mean(own) / p.weight),
             "upstroke_weight_support_fraction": float(np.sum(own[up]) / total_own)
-            if total_own != 0 else float("nan"),
+            if total_own != 0 else None,
             "muscle_power_w_per_kg_muscle": muscles,
         }
 
@@ -338,7 +339,7 @@ def build_hover_diagram(params: FlapperParameters, *, samples: int = 1000,
     source = hover_kinematics(params)
     kin = builder.AddSystem(KinematicsSourceSystem(source))
     kin.set_name("kinematics")
-    driver = builder.AddSystem(_driver(plant, source.joint_names))
+    driver = builder.AddSystem(PrescribedMotionDriver(plant, source.joint_names))
     driver.set_name("driver")
     builder.Connect(plant.get_state_output_port(), driver.get_plant_state_input_port())
     builder.Connect(kin.get_desired_state_output_port(), driver.get_desired_state_input_port())
@@ -357,7 +358,6 @@ def build_hover_diagram(params: FlapperParameters, *, samples: int = 1000,
     }
     aero = None
     if aerodynamics:
-        from .driver import PrescribedBodyAccelerations
         surfaces = hover_surfaces(params, elements_per_wing)
         aero = builder.AddSystem(BladeElementAerodynamics(
             plant, surfaces, aero_settings(params, coefficients), twist_channels=len(surfaces)))
@@ -395,11 +395,6 @@ def build_hover_diagram(params: FlapperParameters, *, samples: int = 1000,
     diagram = builder.Build() if own_builder else None
     return HoverDiagram(diagram=diagram, plant=plant, kinematics=kin, driver=driver,
                         aerodynamics=aero, loggers=loggers)
-
-
-def _driver(plant, joint_names):
-    from .driver import PrescribedMotionDriver
-    return PrescribedMotionDriver(plant, joint_names)
 
 
 def _set_prescribed_state(hd: HoverDiagram, plant_ctx, t: float):
