@@ -13,6 +13,7 @@ import sys
 from pathlib import Path
 
 from .planform import WingPlanform
+from .validation import require_positive, require_range
 
 EXIT_USAGE = 2
 
@@ -82,13 +83,11 @@ def apply_overrides(params, args):
         params = params.replace(kinematics=dataclasses.replace(params.kinematics, **kin))
     top = {}
     if args.body_mass is not None:
-        from .validation import require_positive
         require_positive("body_mass", args.body_mass, "kg")
         top.update(total_mass=args.body_mass, weight=args.body_mass * params.gravity)
     total = top.get("total_mass", params.total_mass)
     w = params.wing
     frac = args.wing_mass_fraction if args.wing_mass_fraction is not None else w.mass / params.total_mass
-    from .validation import require_range
     require_range("wing_mass_fraction", frac, 0.0, 0.5, low_open=True, high_open=True)
     length = args.wing_length if args.wing_length is not None else w.length
     pf = w.planform

@@ -213,6 +213,19 @@ def shoulder_kinematics(side: str, q, v, a):
     return R, w, alpha, np.stack(axes)
 
 
+def _check_vertical_force(vertical_force: str):
+    if vertical_force not in VERTICAL_FORCE_SOURCES:
+        raise ValueError(f"vertical_force = {vertical_force!r} is not allowed: choose one of "
+                         f"{', '.join(VERTICAL_FORCE_SOURCES)}")
+
+
+def _no_aerodynamics(n_t: int, n_surfaces: int):
+    """Zero aerodynamic series (power, force, own and used vertical force, per surface)."""
+    return ({k: np.zeros(n_t) for k in POWER_COMPONENTS},
+            {k: np.zeros((n_t, 3)) for k in FORCE_COMPONENTS},
+            np.zeros(n_t), np.zeros(n_t), np.zeros((n_surfaces, n_t)))
+
+
 def sample_times(params: FlapperParameters, samples: int) -> np.ndarray:
     samples = require_int_at_least("samples", samples, 4)
     return np.arange(samples) / samples / params.kinematics.wingbeat_frequency
@@ -228,9 +241,7 @@ def analyze_hover(params: FlapperParameters, *, samples: int = 1000,
     A9b in-vivo force) or "model" (from the wings' own quasi-steady vertical force);
     aerodynamics: False gives the wings' inertia and gravity alone.
     """
-    if vertical_force not in VERTICAL_FORCE_SOURCES:
-        raise ValueError(f"vertical_force = {vertical_force!r} is not allowed: choose one of "
-                         f"{', '.join(VERTICAL_FORCE_SOURCES)}")
+    _check_vertical_force(vertical_force)
     t = sample_times(params, samples)
     source = hover_kinematics(params)
     q, v, a = source.evaluate(t)
@@ -258,10 +269,7 @@ def analyze_hover(params: FlapperParameters, *, samples: int = 1000,
         aero_power, aero_force = res.powers, res.forces
         own, used, surf_v = res.own_vertical_force, res.vertical_force, res.surface_vertical_force
     else:
-        aero_power = {k: np.zeros(n_t) for k in POWER_COMPONENTS}
-        aero_force = {k: np.zeros((n_t, 3)) for k in FORCE_COMPONENTS}
-        own = used = np.zeros(n_t)
-        surf_v = np.zeros((len(surfaces), n_t))
+        aero_power, aero_force, own, used, surf_v = _no_aerodynamics(n_t, len(surfaces))
     parts = {k: np.zeros((n_t, n_j)) for k in ("inertial", "gravity", "aerodynamic")}
     for i, side in enumerate(params.wing_sides):
         R, w, alpha, axes = kin[i]
@@ -325,9 +333,7 @@ def build_hover_diagram(params: FlapperParameters, *, samples: int = 1000,
     from pydrake.systems.framework import DiagramBuilder
     from pydrake.systems.primitives import LogVectorOutput
 
-    if vertical_force not in VERTICAL_FORCE_SOURCES:
-        raise ValueError(f"vertical_force = {vertical_force!r} is not allowed: choose one of "
-                         f"{', '.join(VERTICAL_FORCE_SOURCES)}")
+    _check_vertical_force(vertical_force)
     samples = require_int_at_least("samples", samples, 4)
     own_builder = builder is None
     builder = builder or DiagramBuilder()
@@ -423,10 +429,8 @@ def _result_from_series(hd: HoverDiagram, params: FlapperParameters, t, series: 
         own, used, surf_v = vf[:, 0], vf[:, 1], series["surface_vertical_force"].T
         n_el = hd.aerodynamics.surfaces[0].count
     else:
-        aero_power = {k: np.zeros(t.size) for k in POWER_COMPONENTS}
-        aero_force = {k: np.zeros((t.size, 3)) for k in FORCE_COMPONENTS}
-        own = used = np.zeros(t.size)
-        surf_v = np.zeros((len(params.wing_sides), t.size))
+        aero_power, aero_force, own, used, surf_v = _no_aerodynamics(t.size,
+                                                                     len(params.wing_sides))
         n_el = elements_per_wing or params.aero.blade_elements_per_wing
     result = HoverResult(params=params, time=t, joint_names=source.joint_names,
                          q=state[:, q_idx], v=state[:, nq:][:, hd.driver.velocity_indices],

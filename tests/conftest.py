@@ -18,3 +18,12 @@ def flat_pitch_params(params):
     k = dataclasses.replace(params.kinematics, aoa_downstroke=np.pi / 2,
                             aoa_upstroke=np.pi / 2, tip_twist=0.0, deviation_amplitude=0.0)
     return params.replace(kinematics=k)
+
+
+@pytest.fixture
+def model_copy(tmp_path, params):
+    """A writable copy of the bundled model folder; returns (folder, sdf path)."""
+    import shutil
+    d = tmp_path / params.name
+    shutil.copytree(params.directory, d)
+    return d, d / params.sdf_file

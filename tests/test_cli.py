@@ -91,25 +91,19 @@ def test_console_script_exit_code_and_no_traceback():
     assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1
 
 
-def test_model_lacking_a_wing_joint_is_one_line_exit_2(capsys, tmp_path, params):
-    import shutil
-    d = tmp_path / "broken"
-    shutil.copytree(params.directory, d)
-    sdf = d / params.sdf_file
+def test_model_lacking_a_wing_joint_is_one_line_exit_2(capsys, model_copy):
+    d, sdf = model_copy
     sdf.write_text(sdf.read_text().replace('name="right_deviation"', 'name="right_dev"'))
     code, _, err = run(capsys, "--model", str(d / "parameters.toml"))
     assert code == 2 and "right_deviation" in err and len(err.strip().splitlines()) == 1
-    (d / params.sdf_file).unlink()
+    sdf.unlink()
     code, _, err = run(capsys, "--model", str(d / "parameters.toml"))
     assert code == 2 and "does not exist" in err
 
 
-def test_hand_edited_sdf_is_used(capsys, tmp_path, params):
+def test_hand_edited_sdf_is_used(capsys, model_copy):
     """A heavier wing written into the SDF raises the inertial power the CLI reports."""
-    import shutil
-    d = tmp_path / "edited"
-    shutil.copytree(params.directory, d)
-    sdf = d / params.sdf_file
+    d, sdf = model_copy
     text = sdf.read_text()
     wing = "<ixx>9.53584581e-09</ixx><iyy>1.21891145e-09</iyy><izz>1.06943658e-08</izz>"
     assert wing in text

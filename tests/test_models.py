@@ -78,11 +78,8 @@ def test_missing_file_raises_file_not_found(tmp_path):
         load_model(tmp_path / "nope" / "parameters.toml")
 
 
-def test_sdf_lacking_a_wing_joint_is_named(tmp_path, params):
-    import shutil
-    d = tmp_path / "broken"
-    shutil.copytree(params.directory, d)
-    sdf = d / params.sdf_file
+def test_sdf_lacking_a_wing_joint_is_named(model_copy):
+    d, sdf = model_copy
     sdf.write_text(sdf.read_text().replace('name="left_pitch"', 'name="left_twist"'))
     broken = load_model(d)
     plant = MultibodyPlant(0.0)
