@@ -26,6 +26,9 @@ from pydrake.systems.framework import LeafSystem, ValueProducer
 
 from .validation import require_nonnegative
 
+#: Parts of the prescribed-joint torque, in the order of ``joint_torque_components``.
+TORQUE_PARTS = ("inertial", "gravity", "aerodynamic", "applied")
+
 
 def _joint_indices(plant, joint_names):
     q_idx, v_idx = [], []
@@ -63,16 +66,20 @@ class PrescribedMotionDriver(LeafSystem):
     - ``desired_accelerations``: q̈_d of the prescribed joints
     - ``applied_spatial_forces``: list[ExternallyAppliedSpatialForce] acting on the plant
       (e.g. aerodynamics), optional
+    - ``applied_generalized_forces``: other generalized forces on the plant that do not
+      come from this driver (e.g. a shoulder spring system), optional
 
     Output ports:
 
     - ``generalized_forces``: τ on every velocity of the plant (zero on free ones), for
       ``plant.get_applied_generalized_force_input_port()``
     - ``joint_torques``: τ_p on the prescribed joints [N m]
-    - ``joint_torque_components``: [inertial; gravity; aerodynamic] parts of τ_p, each one
-      entry per joint: inertial = (M v̇ + C v)_p, gravity = −τ_g,p (gravity and any other
-      plant force elements, such as joint springs), aerodynamic = −τ_ext,p
+    - ``joint_torque_components``: [inertial; gravity; aerodynamic; applied] parts of τ_p
+      (:data:`TORQUE_PARTS`), each one entry per joint: inertial = (M v̇ + C v)_p,
+      gravity = −τ_g,p (gravity and any other plant force elements, such as joint springs),
+      aerodynamic = −τ_ext,p, applied = −(applied generalized forces)_p
     - ``joint_powers``: τ_p,i q̇_p,i per prescribed joint [W]
+    - ``joint_velocities``: q̇_p of the plant [rad/s]
     - ``generalized_accelerations``: the v̇ the plant will have (all velocities)
 
     tracking_frequency: natural frequency ω of the PD correction, Kp = ω², Kd = 2ω [rad/s]
@@ -96,6 +103,7 @@ class PrescribedMotionDriver(LeafSystem):
         self._desired_acc_in = self.DeclareVectorInputPort("desired_accelerations", n)
         self._forces_in = self.DeclareAbstractInputPort(
             "applied_spatial_forces", AbstractValue.Make([ExternallyAppliedSpatialForce()]))
+        self._generalized_in = self.DeclareVectorInputPort("applied_generalized_forces", nv)
         self._cache = self.DeclareCacheEntry(
             "prescribed-motion solution",
             ValueProducer(allocate=AbstractValue.Make(object()).Clone, calc=self._solve),
@@ -106,10 +114,12 @@ class PrescribedMotionDriver(LeafSystem):
         self._tau_out = self.DeclareVectorOutputPort(
             "joint_torques", n, lambda c, o: o.SetFromVector(self._eval(c)["tau"]), dep)
         self._parts_out = self.DeclareVectorOutputPort(
-            "joint_torque_components", 3 * n,
+            "joint_torque_components", len(TORQUE_PARTS) * n,
             lambda c, o: o.SetFromVector(self._eval(c)["parts"]), dep)
         self._power_out = self.DeclareVectorOutputPort(
             "joint_powers", n, lambda c, o: o.SetFromVector(self._eval(c)["power"]), dep)
+        self._velocity_out = self.DeclareVectorOutputPort(
+            "joint_velocities", n, lambda c, o: o.SetFromVector(self._eval(c)["v"]), dep)
         self._vdot_out = self.DeclareVectorOutputPort(
             "generalized_accelerations", nv, lambda c, o: o.SetFromVector(self._eval(c)["vdot"]),
             dep)
@@ -138,6 +148,8 @@ class PrescribedMotionDriver(LeafSystem):
                   + self._kd * (xd[n:] - v[self._v_idx]))
         spatial = self._forces_in.Eval(context) if self._forces_in.HasValue(context) else []
         tau_ext = external_generalized_forces(plant, ctx, spatial)
+        tau_other = (np.array(self._generalized_in.Eval(context))
+                     if self._generalized_in.HasValue(context) else np.zeros(plant.num_velocities()))
         # Force elements (gravity, plant springs and dampers) as generalized forces:
         # τ_fe = ID(v̇=0, no forces) − ID(v̇=0, force elements).
         elements = MultibodyForces(plant)
@@ -147,7 +159,7 @@ class PrescribedMotionDriver(LeafSystem):
         tau_g = (plant.CalcInverseDynamics(ctx, zero, none)
                  - plant.CalcInverseDynamics(ctx, zero, elements))
         applied = MultibodyForces(plant)
-        applied.mutable_generalized_forces()[:] = tau_g + tau_ext
+        applied.mutable_generalized_forces()[:] = tau_g + tau_ext + tau_other
         nv = plant.num_velocities()
         vdot = np.zeros(nv)
         vdot[self._v_idx] = vdot_p
@@ -157,14 +169,14 @@ class PrescribedMotionDriver(LeafSystem):
             f, p = self._free, self._v_idx
             vdot[f] = np.linalg.solve(M[np.ix_(f, f)], -bias[f] - M[np.ix_(f, p)] @ vdot_p)
         inertial_full = plant.CalcInverseDynamics(ctx, vdot, none)
-        tau_full_all = inertial_full - tau_g - tau_ext
+        tau_full_all = inertial_full - tau_g - tau_ext - tau_other
         tau = tau_full_all[self._v_idx]
         tau_full = np.zeros(nv)
         tau_full[self._v_idx] = tau
         parts = np.concatenate([inertial_full[self._v_idx], -tau_g[self._v_idx],
-                                -tau_ext[self._v_idx]])
+                                -tau_ext[self._v_idx], -tau_other[self._v_idx]])
         value.set_value({"tau": tau, "tau_full": tau_full, "parts": parts, "vdot": vdot,
-                         "power": tau * v[self._v_idx]})
+                         "power": tau * v[self._v_idx], "v": v[self._v_idx].copy()})
 
     def get_plant_state_input_port(self):
         return self._state_in
@@ -177,6 +189,12 @@ class PrescribedMotionDriver(LeafSystem):
 
     def get_applied_spatial_forces_input_port(self):
         return self._forces_in
+
+    def get_applied_generalized_forces_input_port(self):
+        return self._generalized_in
+
+    def get_joint_velocities_output_port(self):
+        return self._velocity_out
 
     def get_generalized_forces_output_port(self):
         return self._gen_out

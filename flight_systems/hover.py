@@ -24,7 +24,7 @@ from .aerodynamics import (FORCE_COMPONENTS, POWER_COMPONENTS, AeroSettings,
                            wing_surface)
 from .bladeelement import cross, dot, rotational_force_coefficient
 from .coefficients import CoefficientModel
-from .driver import PrescribedBodyAccelerations, PrescribedMotionDriver
+from .driver import TORQUE_PARTS, PrescribedBodyAccelerations, PrescribedMotionDriver
 from .kinematics import (FourierSeries, HarmonicWingbeat, KinematicsSourceSystem,
                          SmoothedSquare, WingJointNames, pitch_from_angles_of_attack)
 from .models import SHOULDER_AXES, SHOULDER_JOINTS, add_flapper, wing_inertia, wing_span_unit
@@ -84,7 +84,8 @@ class HoverResult:
     """One wingbeat sampled at t_k = k T/n. SI units; arrays are (n,) or (n, joints).
 
     joint_names: prescribed joints; q, v, a: their angles, rates, accelerations
-    torque: τ per joint [N m]; torque_parts: {"inertial", "gravity", "aerodynamic"} → (n, joints)
+    torque: τ per joint [N m]; torque_parts: {"inertial", "gravity", "aerodynamic", "applied"} → (n, joints);
+        "applied" is the part a shoulder spring takes over (−τ_spring)
     joint_power: τ q̇ per joint [W]
     aero_power: {POWER_COMPONENTS} → (n,) [W]; aero_force: {FORCE_COMPONENTS} → (n, 3) [N]
     own_vertical_force, vertical_force: (n,) [N]; surface_vertical_force: (surfaces, n) [N]
@@ -111,7 +112,7 @@ class HoverResult:
         return 1.0 / self.params.kinematics.wingbeat_frequency
 
     def part_power(self, part: str) -> np.ndarray:
-        """Σ_joints τ_part q̇ [W] for part in inertial, gravity, aerodynamic."""
+        """Σ_joints τ_part q̇ [W] for part in inertial, gravity, aerodynamic, applied."""
         return np.sum(self.torque_parts[part] * self.v, axis=1)
 
     @property
@@ -234,8 +235,11 @@ def sample_times(params: FlapperParameters, samples: int) -> np.ndarray:
 def analyze_hover(params: FlapperParameters, *, samples: int = 1000,
                   vertical_force: str = "trace", aerodynamics: bool = True,
                   coefficients: CoefficientModel | None = None,
-                  elements_per_wing: int | None = None) -> HoverResult:
+                  elements_per_wing: int | None = None, springs=None) -> HoverResult:
     """One wingbeat of the hovering flapper, evaluated as whole time series (batch path).
+
+    springs: optional :class:`~flight_systems.muscles.ShoulderSprings`; the torques then
+    reported are what the muscles supply beyond the springs (part "applied" = −τ_spring).
 
     samples: samples per wingbeat; vertical_force: "trace" (induced power from the paper's
     A9b in-vivo force) or "model" (from the wings' own quasi-steady vertical force);
@@ -270,7 +274,7 @@ def analyze_hover(params: FlapperParameters, *, samples: int = 1000,
         own, used, surf_v = res.own_vertical_force, res.vertical_force, res.surface_vertical_force
     else:
         aero_power, aero_force, own, used, surf_v = _no_aerodynamics(n_t, len(surfaces))
-    parts = {k: np.zeros((n_t, n_j)) for k in ("inertial", "gravity", "aerodynamic")}
+    parts = {k: np.zeros((n_t, n_j)) for k in TORQUE_PARTS}
     for i, side in enumerate(params.wing_sides):
         R, w, alpha, axes = kin[i]
         m, p_com, I_sh = wing_inertia(params, side)
@@ -283,7 +287,9 @@ def analyze_hover(params: FlapperParameters, *, samples: int = 1000,
             parts["inertial"][:, col] = dot(axes[j], M_inertial)
             parts["gravity"][:, col] = -dot(axes[j], M_gravity)
             parts["aerodynamic"][:, col] = -dot(axes[j], aero_moment[i])
-    torque = parts["inertial"] + parts["gravity"] + parts["aerodynamic"]
+    if springs is not None:
+        parts["applied"] = -springs.torques(source.joint_names, q, v)
+    torque = sum(parts[k] for k in TORQUE_PARTS)
     return HoverResult(params=params, time=t, joint_names=source.joint_names, q=q, v=v,
                        torque=torque, torque_parts=parts, joint_power=torque * v,
                        aero_power=aero_power, aero_force=aero_force, own_vertical_force=own,
@@ -318,13 +324,20 @@ class HoverDiagram:
     driver: object
     aerodynamics: object | None
     loggers: dict
+    springs: object | None = None
+    energy_meter: object | None = None
 
 
 def build_hover_diagram(params: FlapperParameters, *, samples: int = 1000,
                         vertical_force: str = "trace", aerodynamics: bool = True,
                         coefficients: CoefficientModel | None = None,
-                        elements_per_wing: int | None = None, builder=None) -> HoverDiagram:
+                        elements_per_wing: int | None = None, builder=None,
+                        springs=None, energy_meter: bool = False) -> HoverDiagram:
     """Kinematics → driver → plant (body welded), blade-element aerodynamics, loggers.
+
+    springs: optional ShoulderSprings, added as a ShoulderSpringSystem whose forces reach
+    the plant (through an Adder with the driver's) and the driver; energy_meter: add an
+    EnergyMeter integrating the work of the muscles and of each load.
 
     Pass ``builder`` to add the systems to your own DiagramBuilder (the diagram is then
     not built here and ``HoverDiagram.diagram`` is None).
@@ -351,8 +364,31 @@ def build_hover_diagram(params: FlapperParameters, *, samples: int = 1000,
     builder.Connect(kin.get_desired_state_output_port(), driver.get_desired_state_input_port())
     builder.Connect(kin.get_desired_accelerations_output_port(),
                     driver.get_desired_accelerations_input_port())
-    builder.Connect(driver.get_generalized_forces_output_port(),
-                    plant.get_applied_generalized_force_input_port())
+    spring_system = None
+    if springs is None:
+        builder.Connect(driver.get_generalized_forces_output_port(),
+                        plant.get_applied_generalized_force_input_port())
+    else:
+        from pydrake.systems.primitives import Adder
+        from .muscles import ShoulderSpringSystem
+        spring_system = builder.AddSystem(ShoulderSpringSystem(plant, springs))
+        spring_system.set_name("shoulder_springs")
+        adder = builder.AddSystem(Adder(2, plant.num_velocities()))
+        builder.Connect(plant.get_state_output_port(), spring_system.get_plant_state_input_port())
+        builder.Connect(driver.get_generalized_forces_output_port(), adder.get_input_port(0))
+        builder.Connect(spring_system.get_generalized_forces_output_port(),
+                        adder.get_input_port(1))
+        builder.Connect(adder.get_output_port(), plant.get_applied_generalized_force_input_port())
+        builder.Connect(spring_system.get_generalized_forces_output_port(),
+                        driver.get_applied_generalized_forces_input_port())
+    meter = None
+    if energy_meter:
+        from .muscles import EnergyMeter
+        meter = builder.AddSystem(EnergyMeter(len(source.joint_names)))
+        meter.set_name("energy_meter")
+        builder.Connect(driver.get_joint_torque_components_output_port(),
+                        meter.get_input_port(0))
+        builder.Connect(driver.get_joint_velocities_output_port(), meter.get_input_port(1))
     period = 1.0 / params.kinematics.wingbeat_frequency / samples
     loggers = {
         "q": LogVectorOutput(kin.get_desired_positions_output_port(), builder, period),
@@ -400,7 +436,8 @@ def build_hover_diagram(params: FlapperParameters, *, samples: int = 1000,
         logger.set_name(f"log_{key}")
     diagram = builder.Build() if own_builder else None
     return HoverDiagram(diagram=diagram, plant=plant, kinematics=kin, driver=driver,
-                        aerodynamics=aero, loggers=loggers)
+                        aerodynamics=aero, loggers=loggers, springs=spring_system,
+                        energy_meter=meter)
 
 
 def _set_prescribed_state(hd: HoverDiagram, plant_ctx, t: float):
@@ -421,7 +458,7 @@ def _result_from_series(hd: HoverDiagram, params: FlapperParameters, t, series: 
     state = series["state"]
     q_idx = [hd.plant.GetJointByName(nm).position_start() for nm in source.joint_names]
     parts = {k: series["torque_parts"][:, i * n:(i + 1) * n]
-             for i, k in enumerate(("inertial", "gravity", "aerodynamic"))}
+             for i, k in enumerate(TORQUE_PARTS)}
     if hd.aerodynamics is not None:
         ap, af, vf = series["aero_power"], series["aero_force"], series["vertical_force"]
         aero_power = {k: ap[:, i] for i, k in enumerate(POWER_COMPONENTS)}
@@ -445,7 +482,7 @@ def _result_from_series(hd: HoverDiagram, params: FlapperParameters, t, series: 
 def evaluate_hover_diagram(params: FlapperParameters, *, samples: int = 1000,
                            vertical_force: str = "trace", aerodynamics: bool = True,
                            coefficients: CoefficientModel | None = None,
-                           elements_per_wing: int | None = None) -> HoverResult:
+                           elements_per_wing: int | None = None, springs=None) -> HoverResult:
     """One wingbeat through the Drake Diagram, replayed: at each sample time the plant is
     put in the prescribed state and every logged port is evaluated.
 
@@ -455,7 +492,7 @@ def evaluate_hover_diagram(params: FlapperParameters, *, samples: int = 1000,
     """
     hd = build_hover_diagram(params, samples=samples, vertical_force=vertical_force,
                              aerodynamics=aerodynamics, coefficients=coefficients,
-                             elements_per_wing=elements_per_wing)
+                             elements_per_wing=elements_per_wing, springs=springs)
     ctx = hd.diagram.CreateDefaultContext()
     plant_ctx = hd.plant.GetMyMutableContextFromRoot(ctx)
     t = sample_times(params, samples)
@@ -489,7 +526,8 @@ def _logged_ports(hd: HoverDiagram) -> dict:
 
 def simulate_hover(params: FlapperParameters, *, samples: int = 1000, vertical_force: str = "trace",
                    aerodynamics: bool = True, coefficients: CoefficientModel | None = None,
-                   elements_per_wing: int | None = None, steps_per_sample: int = 1) -> HoverResult:
+                   elements_per_wing: int | None = None, steps_per_sample: int = 1,
+                   springs=None) -> HoverResult:
     """One wingbeat through the Drake Diagram (Simulator + loggers), as a HoverResult.
 
     The plant is integrated with fixed-step third-order Runge–Kutta, ``steps_per_sample``
@@ -501,7 +539,8 @@ def simulate_hover(params: FlapperParameters, *, samples: int = 1000, vertical_f
     steps_per_sample = require_int_at_least("steps_per_sample", steps_per_sample, 1)
     hd = build_hover_diagram(params, samples=samples, vertical_force=vertical_force,
                              aerodynamics=aerodynamics, coefficients=coefficients,
-                             elements_per_wing=elements_per_wing)
+                             elements_per_wing=elements_per_wing, springs=springs,
+                             energy_meter=True)
     sim = Simulator(hd.diagram)
     ctx = sim.get_mutable_context()
     _set_prescribed_state(hd, hd.plant.GetMyMutableContextFromRoot(ctx), 0.0)
@@ -511,9 +550,19 @@ def simulate_hover(params: FlapperParameters, *, samples: int = 1000, vertical_f
     integrator.set_maximum_step_size(h)
     integrator.request_initial_step_size_target(h)
     sim.Initialize()
+    plant_ctx0 = hd.plant.GetMyContextFromRoot(ctx)
+    e0 = hd.plant.CalcKineticEnergy(plant_ctx0) + hd.plant.CalcPotentialEnergy(plant_ctx0)
     T = 1.0 / params.kinematics.wingbeat_frequency
     sim.AdvanceTo(T * (1.0 - 0.5 / samples))
     logs = {k: lg.FindLog(ctx) for k, lg in hd.loggers.items()}
     t = logs["torque"].sample_times()[:samples]
     series = {k: log.data()[:, :samples].T for k, log in logs.items()}
-    return _result_from_series(hd, params, t, series, elements_per_wing)
+    result = _result_from_series(hd, params, t, series, elements_per_wing)
+    # Energy over exactly one wingbeat, from the integrated work and the plant's energy.
+    sim.AdvanceTo(T)
+    plant_ctx = hd.plant.GetMyContextFromRoot(ctx)
+    work = hd.energy_meter.get_work_output_port().Eval(hd.energy_meter.GetMyContextFromRoot(ctx))
+    result.extra["work_j"] = dict(zip(("muscle",) + TORQUE_PARTS, np.asarray(work).tolist()))
+    e1 = hd.plant.CalcKineticEnergy(plant_ctx) + hd.plant.CalcPotentialEnergy(plant_ctx)
+    result.extra["mechanical_energy_change_j"] = float(e1 - e0)
+    return result
