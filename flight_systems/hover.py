@@ -121,6 +121,15 @@ class HoverResult:
         return np.sum(self.joint_power, axis=1)
 
     @property
+    def stroke_power(self) -> np.ndarray:
+        """Mechanical power of the stroke joints of all wings, Σ τ_φ φ̇ [W]: what the
+        pectoralis and supracoracoideus deliver, as they power the stroke (Ingersoll &
+        Lentink 2018, A8: the z component of the shoulder torque)."""
+        p = self.params
+        cols = [self.joint_index(p.joint_name(s, "stroke")) for s in p.wing_sides]
+        return np.sum(self.joint_power[:, cols], axis=1)
+
+    @property
     def inertial_power(self) -> np.ndarray:
         return self.part_power("inertial")
 
@@ -143,6 +152,7 @@ class HoverResult:
         per_kg["inertial_peak"] = float(np.max(self.inertial_power) / m)
         per_kg["total_peak"] = float(np.max(self.total_power) / m)
         per_kg["total_positive_only"] = analysis.positive_only_average(self.total_power) / m
+        per_kg["stroke_positive_only"] = analysis.positive_only_average(self.stroke_power) / m
         own = self.own_vertical_force
         phase = np.mod(self.time / self.period, 1.0)
         up = phase >= 0.5
@@ -176,14 +186,16 @@ class HoverResult:
         return [first, second]
 
     def muscle_power(self) -> dict:
-        """Pectoralis (up→down reversal) and supracoracoideus (down→up) power [W/kg muscle]."""
+        """Pectoralis (up→down reversal) and supracoracoideus (down→up) power [W/kg muscle],
+        from the stroke-joint power :attr:`stroke_power`."""
         p = self.params
-        masks = analysis.muscle_windows(self.total_power, self.reversal_indices())
+        power = self.stroke_power
+        masks = analysis.muscle_windows(power, self.reversal_indices())
         out = {}
         for name, mask, frac in (("pectoralis", masks[0], p.muscles.pectoralis_mass_fraction),
                                  ("supracoracoideus", masks[1],
                                   p.muscles.supracoracoideus_mass_fraction)):
-            out[name] = analysis.muscle_power(self.total_power, mask, frac * p.total_mass)
+            out[name] = analysis.muscle_power(power, mask, frac * p.total_mass)
         return out
 
 

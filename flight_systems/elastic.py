@@ -1,0 +1,241 @@
+"""Simulated elastic-storage experiments: a shoulder spring swept from none to past resonance.
+
+Weis-Fogh's hypothesis, as tested by Ingersoll & Lentink 2018: the wing's inertial power
+is large and alternates in sign twice a wingbeat; a spring in parallel with the muscles
+can absorb it at the end of each half-stroke and return it, leaving the muscles the
+aerodynamic power. With the stroke harmonic, the inertial stroke torque I φ̈ = −I ω² φ is
+cancelled by a spring −k φ when k = I ω² (resonance).
+
+:func:`simulate` sweeps the stiffness of a linear (optionally damped or hardening) spring
+on each wing's stroke joint, running :func:`~flight_systems.hover.analyze_hover` with the
+spring for each stiffness (in a process pool if ``workers > 1``), and reports the muscle
+power, the optimum, resonance, the stored fraction of negative work and work loops.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import analysis
+from .hover import HoverResult, analyze_hover, hover_kinematics, sample_times, shoulder_kinematics
+from .models import SHOULDER_AXES, load_model, wing_inertia
+from .muscles import HillMuscle, TorsionalSpring, hill_excitation, stroke_springs
+from .parameters import FlapperParameters
+from .validation import require_int_at_least, require_nonnegative
+
+
+def stroke_axis_inertia(params: FlapperParameters, samples: int = 1000) -> float:
+    """Cycle-mean moment of inertia of one wing about its stroke axis, I_eff [kg m²].
+
+    The wing pitches through the stroke, so its inertia about the (vertical) stroke axis,
+    âᵀ R I_Sh Rᵀ â, varies; the mean is what a spring must resonate with. Added mass is
+    not an inertia here: its torque is part of the aerodynamic torque.
+    """
+    side = params.wing_sides[0]
+    t = sample_times(params, samples)
+    q, v, a = hover_kinematics(params).evaluate(t)
+    R, _, _, _ = shoulder_kinematics(side, q[:, :3], v[:, :3], a[:, :3])
+    _, _, I_sh = wing_inertia(params, side)
+    axis = np.asarray(SHOULDER_AXES[side]["stroke"], float)
+    I_W = R @ I_sh @ np.swapaxes(R, 1, 2)
+    return float(np.mean(np.einsum("i,nij,j->n", axis, I_W, axis)))
+
+
+def resonant_stiffness(params: FlapperParameters, samples: int = 1000) -> float:
+    """k_res = I_eff ω², ω = 2πf [N m/rad]."""
+    omega = 2 * np.pi * params.kinematics.wingbeat_frequency
+    return stroke_axis_inertia(params, samples) * omega ** 2
+
+
+@dataclass
+class SweepPoint:
+    """Muscle load at one stiffness (power per body mass [W/kg], work per wingbeat [J])."""
+
+    stiffness: float
+    positive_power: float
+    peak_power: float
+    negative_work: float
+    result: HoverResult | None = field(default=None, repr=False)
+
+
+def _evaluate(params: FlapperParameters, spring: TorsionalSpring, samples: int,
+              elements: int | None, keep: bool) -> SweepPoint:
+    r = analyze_hover(params, samples=samples, elements_per_wing=elements,
+                      springs=stroke_springs(params, spring))
+    p = r.stroke_power  # what the flight muscles deliver beyond the springs
+    m = params.total_mass
+    return SweepPoint(stiffness=spring.stiffness,
+                      positive_power=analysis.positive_only_average(p) / m,
+                      peak_power=float(np.max(p) / m),
+                      negative_work=float(np.mean(np.maximum(-p, 0.0)) * r.period),
+                      result=r if keep else None)
+
+
+def _evaluate_plain(args):
+    """Process-pool entry: plain arguments in, plain numbers out (nothing Drake pickled)."""
+    model, k, damping, cubic, samples, elements = args
+    params = load_model(model)
+    pt = _evaluate(params, TorsionalSpring(k, 0.0, damping, cubic), samples, elements, False)
+    return pt.positive_power, pt.peak_power, pt.negative_work
+
+
+@dataclass
+class ElasticSweepResult:
+    """The sweep and its findings.
+
+    stiffness: per-wing stroke-spring stiffness k [N m/rad]
+    muscle_positive_power, peak_muscle_power: [W per kg body]
+    negative_work: negative muscle work per wingbeat [J]
+    optimal_stiffness: k minimising the positive-only muscle power [N m/rad]
+    resonant_stiffness: I_eff ω² [N m/rad]; effective_inertia: I_eff [kg m²]
+    aerodynamic_power: cycle-mean aerodynamic power [W/kg] (the perfect-storage bound)
+    stored_fraction_at_optimum: 1 − W⁻(k_opt)/W⁻(0), negative work the spring takes over
+    work_loops: {"stroke_angle", "torque_no_spring", "torque_optimal", "spring_torque"}
+        over one wingbeat for one wing [rad, N m]
+    """
+
+    model: str
+    stiffness: np.ndarray
+    muscle_positive_power: np.ndarray
+    peak_muscle_power: np.ndarray
+    negative_work: np.ndarray
+    optimal_stiffness: float
+    resonant_stiffness: float
+    effective_inertia: float
+    aerodynamic_power: float
+    stored_fraction_at_optimum: float
+    optimal_point: SweepPoint
+    no_spring: SweepPoint
+    work_loops: dict
+
+    def summary(self) -> dict:
+        return {"model": self.model,
+                "stiffness_n_m_per_rad": self.stiffness.tolist(),
+                "muscle_positive_power_w_per_kg": self.muscle_positive_power.tolist(),
+                "peak_muscle_power_w_per_kg": self.peak_muscle_power.tolist(),
+                "optimal_stiffness_n_m_per_rad": self.optimal_stiffness,
+                "resonant_stiffness_n_m_per_rad": self.resonant_stiffness,
+                "stored_fraction_at_optimum": self.stored_fraction_at_optimum,
+                "aerodynamic_power_w_per_kg": self.aerodynamic_power,
+                "muscle_positive_power_at_optimum_w_per_kg": self.optimal_point.positive_power}
+
+
+def _refine_minimum(k, y) -> float:
+    """Vertex of the parabola through the grid minimum and its neighbours."""
+    i = int(np.argmin(y))
+    if i == 0 or i == len(k) - 1:
+        return float(k[i])
+    x0, x1, x2 = k[i - 1:i + 2]
+    y0, y1, y2 = y[i - 1:i + 2]
+    den = (x0 - x1) * (x0 - x2) * (x1 - x2)
+    a = (x2 * (y1 - y0) + x1 * (y0 - y2) + x0 * (y2 - y1)) / den
+    b = (x2 ** 2 * (y0 - y1) + x1 ** 2 * (y2 - y0) + x0 ** 2 * (y1 - y2)) / den
+    return float(np.clip(-b / (2 * a), x0, x2)) if a > 0 else float(k[i])
+
+
+def simulate(*, model: str = "anna_hummingbird", params: FlapperParameters | None = None,
+             stiffness_min: float = 0.0, stiffness_max: float | None = None, points: int = 30,
+             damping: float = 0.0, cubic_stiffness: float = 0.0, samples: int = 1000,
+             elements_per_wing: int | None = None, workers: int = 1) -> ElasticSweepResult:
+    """Sweep the stroke-spring stiffness of a hovering flapper.
+
+    model: bundled model name or parameters path (ignored when ``params`` is given)
+    stiffness_min, stiffness_max: range of k per wing [N m/rad]; default max 2 k_res
+    points: number of stiffnesses (>= 2, or 1 with min = max)
+    damping: c [N m s/rad]; cubic_stiffness: k3 [N m/rad³] of every spring
+    workers: processes for the sweep (1: serial)
+    """
+    if params is None:
+        params = load_model(model)
+    kmin = require_nonnegative("stiffness_min", stiffness_min, "N m/rad")
+    points = require_int_at_least("points", points, 1)
+    workers = require_int_at_least("workers", workers, 1)
+    require_nonnegative("damping", damping, "N m s/rad")
+    require_nonnegative("cubic_stiffness", cubic_stiffness, "N m/rad^3")
+    k_res = resonant_stiffness(params, samples)
+    kmax = 2.0 * k_res if stiffness_max is None else require_nonnegative(
+        "stiffness_max", stiffness_max, "N m/rad")
+    if kmin > kmax:
+        raise ValueError(f"stiffness_min = {kmin!r} is not allowed: it exceeds "
+                         f"stiffness_max = {kmax!r} N m/rad")
+    if points == 1 and kmin != kmax:
+        raise ValueError("points = 1 is not allowed unless stiffness_min == stiffness_max")
+    ks = np.linspace(kmin, kmax, points)
+    spring = lambda k: TorsionalSpring(float(k), 0.0, damping, cubic_stiffness)  # noqa: E731
+    if workers == 1 or params.directory is None:
+        pts = [_evaluate(params, spring(k), samples, elements_per_wing, False) for k in ks]
+        rows = [(p.positive_power, p.peak_power, p.negative_work) for p in pts]
+    else:
+        if params != load_model(params.directory / "parameters.toml"):
+            raise ValueError("workers > 1 needs a model as loaded from its parameters file "
+                             "(workers rebuild it from plain arguments)")
+        jobs = [(str(params.directory / "parameters.toml"), float(k), damping, cubic_stiffness,
+                 samples, elements_per_wing) for k in ks]
+        ctx = multiprocessing.get_context("forkserver")
+        with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+            rows = list(pool.map(_evaluate_plain, jobs))
+    pos, peak, neg = (np.array(c) for c in zip(*rows))
+    k_opt = _refine_minimum(ks, pos)
+    best = _evaluate(params, spring(k_opt), samples, elements_per_wing, True)
+    none = _evaluate(params, spring(0.0), samples, elements_per_wing, True)
+    stroke = none.result.joint_index(params.joint_name(params.wing_sides[0], "stroke"))
+    phi = none.result.q[:, stroke]
+    loops = {"stroke_angle": phi, "torque_no_spring": none.result.torque[:, stroke],
+             "torque_optimal": best.result.torque[:, stroke],
+             "spring_torque": -best.result.torque_parts["applied"][:, stroke]}
+    aero = analysis.cycle_average(none.result.aerodynamic_power) / params.total_mass
+    stored = 1.0 - best.negative_work / none.negative_work if none.negative_work > 0 else 0.0
+    return ElasticSweepResult(
+        model=params.name, stiffness=ks, muscle_positive_power=pos, peak_muscle_power=peak,
+        negative_work=neg, optimal_stiffness=k_opt, resonant_stiffness=k_res,
+        effective_inertia=stroke_axis_inertia(params, samples), aerodynamic_power=aero,
+        stored_fraction_at_optimum=float(stored), optimal_point=best, no_spring=none,
+        work_loops=loops)
+
+
+@dataclass
+class ActivationTiming:
+    """When a Hill muscle must be excited to deliver its share of the stroke torque.
+
+    lead_of_torque_peak: (t_torque peak − t_excitation peak)/T [wingbeats]
+    onset_before_reversal: (t_reversal − t_onset)/T, onset where excitation first exceeds
+        ``onset_threshold`` of its peak in the cycle [wingbeats]
+    """
+
+    solution: object
+    torque: np.ndarray
+    lead_of_torque_peak: float
+    onset_before_reversal: float
+    onset_threshold: float
+
+
+def activation_timing(result: HoverResult, muscle: HillMuscle, *,
+                      onset_threshold: float = 0.1) -> ActivationTiming:
+    """Excitation timing of ``muscle`` for the stroke torque of ``result`` (first wing).
+
+    A muscle with torque_sign +1 (pectoralis) serves the up→down reversal at t = 0, one
+    with −1 (supracoracoideus) the down→up reversal at T/2.
+    """
+    p = result.params
+    j = result.joint_index(p.joint_name(p.wing_sides[0], "stroke"))
+    tau, q = result.torque[:, j], result.q[:, j]
+    sol = hill_excitation(muscle, result.time, q, tau)
+    T, n = result.period, result.time.size
+    share = np.maximum(muscle.torque_sign * tau, 0.0)
+    i_tau, i_u = int(np.argmax(share)), int(np.argmax(sol.excitation))
+    lead = ((i_tau - i_u) % n) / n
+    rev = result.reversal_indices()[0 if muscle.torque_sign > 0 else 1]
+    u = sol.excitation
+    above = u >= onset_threshold * u.max()
+    # onset: last rise through the threshold at or before the excitation peak
+    rises = np.nonzero(above & ~np.roll(above, 1))[0]
+    onset = max(rises, key=lambda r: -((i_u - r) % n)) if rises.size else i_u
+    before = ((rev - onset) % n) / n
+    if before > 0.5:
+        before -= 1.0
+    return ActivationTiming(solution=sol, torque=tau, lead_of_torque_peak=float(lead),
+                            onset_before_reversal=float(before), onset_threshold=onset_threshold)
