@@ -201,41 +201,38 @@ def simulate(*, model: str = "anna_hummingbird", params: FlapperParameters | Non
 class ActivationTiming:
     """When a Hill muscle must be excited to deliver its share of the stroke torque.
 
-    lead_of_torque_peak: (t_torque peak − t_excitation peak)/T [wingbeats]
-    onset_before_reversal: (t_reversal − t_onset)/T, onset where excitation first exceeds
-        ``onset_threshold`` of its peak in the cycle [wingbeats]
+    lead_of_torque: phase lead of the excitation's fundamental over the fundamental of the
+        torque the muscle delivers [wingbeats] (0.25: a quarter wingbeat early)
+    excitation_range: (min, max) of the band-limited excitation [-]; outside [0, 1] the
+        muscle cannot be switched on and off fast enough alone (see ``solution.feasible``)
     """
 
     solution: object
     torque: np.ndarray
-    lead_of_torque_peak: float
-    onset_before_reversal: float
-    onset_threshold: float
+    lead_of_torque: float
+    excitation_range: tuple
+
+
+def _fundamental_peak(y):
+    """Time of the first harmonic's peak, as a fraction of the period in [0, 1)."""
+    return (-np.angle(np.fft.rfft(y)[1]) / (2 * np.pi)) % 1.0
 
 
 def activation_timing(result: HoverResult, muscle: HillMuscle, *,
-                      onset_threshold: float = 0.1) -> ActivationTiming:
+                      harmonics: int = 3) -> ActivationTiming:
     """Excitation timing of ``muscle`` for the stroke torque of ``result`` (first wing).
 
-    A muscle with torque_sign +1 (pectoralis) serves the up→down reversal at t = 0, one
-    with −1 (supracoracoideus) the down→up reversal at T/2.
+    Positive ``torque_sign`` (pectoralis) takes the positive stroke torque, which peaks at
+    the up→down reversal; negative (supracoracoideus) the negative torque at down→up.
     """
     p = result.params
     j = result.joint_index(p.joint_name(p.wing_sides[0], "stroke"))
     tau, q = result.torque[:, j], result.q[:, j]
-    sol = hill_excitation(muscle, result.time, q, tau)
-    T, n = result.period, result.time.size
+    sol = hill_excitation(muscle, result.time, q, tau, harmonics=harmonics)
     share = np.maximum(muscle.torque_sign * tau, 0.0)
-    i_tau, i_u = int(np.argmax(share)), int(np.argmax(sol.excitation))
-    lead = ((i_tau - i_u) % n) / n
-    rev = result.reversal_indices()[0 if muscle.torque_sign > 0 else 1]
-    u = sol.excitation
-    above = u >= onset_threshold * u.max()
-    # onset: last rise through the threshold at or before the excitation peak
-    rises = np.nonzero(above & ~np.roll(above, 1))[0]
-    onset = max(rises, key=lambda r: -((i_u - r) % n)) if rises.size else i_u
-    before = ((rev - onset) % n) / n
-    if before > 0.5:
-        before -= 1.0
-    return ActivationTiming(solution=sol, torque=tau, lead_of_torque_peak=float(lead),
-                            onset_before_reversal=float(before), onset_threshold=onset_threshold)
+    lead = (_fundamental_peak(share) - _fundamental_peak(sol.excitation)) % 1.0
+    if lead > 0.5:
+        lead -= 1.0
+    return ActivationTiming(solution=sol, torque=tau, lead_of_torque=float(lead),
+                            excitation_range=(float(sol.excitation.min()),
+                                              float(sol.excitation.max())))

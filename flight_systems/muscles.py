@@ -313,57 +313,88 @@ class HillMuscle:
         return np.where(v < 0.0, short, long)
 
 
-def _spectral_derivative(y, period):
-    """Time derivative of periodic samples by FFT [units of y per s]."""
-    n = y.size
-    k = np.fft.rfftfreq(n, d=period / n) * 2j * np.pi
-    return np.fft.irfft(np.fft.rfft(y) * k, n)
-
-
 @dataclass
 class HillSolution:
     """Excitation and internal state of a Hill muscle over one wingbeat (arrays (n,)).
 
-    force [N], fiber_length [m], fiber_velocity [m/s], activation and excitation [-];
-    feasible: activation stays within [0, 1] and the excitation within [0, 1]
+    force: required force [N]; fiber_length [m], fiber_velocity [m/s]
+    required_activation: F/(F0 f_L f_V) [-]; activation: its band-limited version that the
+        excitation achieves [-]; excitation u [-]
+    delivered_torque: torque of the band-limited activation, a F0 f_L f_V r s [N m]
+    feasible: required activation ≤ 1 and excitation within [0, 1] (5 % tolerance for
+        the ripple of the band limit)
     """
 
     time: np.ndarray
     force: np.ndarray
     fiber_length: np.ndarray
     fiber_velocity: np.ndarray
+    required_activation: np.ndarray
     activation: np.ndarray
     excitation: np.ndarray
+    delivered_torque: np.ndarray
     feasible: bool
 
 
-def hill_excitation(muscle: HillMuscle, time, joint_angle, torque) -> HillSolution:
+def hill_excitation(muscle: HillMuscle, time, joint_angle, torque, *,
+                    harmonics: int = 3) -> HillSolution:
     """Excitation u(t) that makes ``muscle`` deliver its share of ``torque`` (periodic).
 
     The muscle takes the part of the torque with its sign, F = max(s τ, 0)/r. The
-    muscle-tendon length follows the joint, l_MT = l_opt + l_Ts − s r (q − mean q), so
-    the unit shortens while producing its torque; the tendon stretches by F/k_T; the
-    fiber takes the rest. Activation a = F/(F0 f_L f_V) and the excitation follows by
-    inverting the activation dynamics, u = a + 2τ_a ȧ + τ_a² ä (derivatives spectral).
+    muscle-tendon length follows the joint, l_MT = l_opt + l_Ts − s r (q − mean q), so the
+    unit shortens while it produces its torque; the tendon stretches by F/k_T and the
+    fiber takes the rest. The required activation is a = F/(F0 f_L f_V). Inverting the
+    activation dynamics τ² ä + 2τ ȧ + a = u exactly would amplify every kink of a without
+    bound, so the inversion is band-limited: of the Fourier series of a over the wingbeat
+    the first ``harmonics`` harmonics are kept and u_k = a_k (1 + i k ω τ)².
+
+    time: periodic samples t_k = k T/n [s]; joint_angle [rad]; torque: joint torque [N m]
     """
+    harmonics = int(harmonics)
+    if harmonics < 1:
+        raise ValueError(f"harmonics = {harmonics!r} is not allowed: it must be >= 1")
     t = np.asarray(time, float)
-    period = (t[1] - t[0]) * t.size
+    n = t.size
+    period = (t[1] - t[0]) * n
     q = np.asarray(joint_angle, float)
     s = muscle.torque_sign
     force = np.maximum(s * np.asarray(torque, float), 0.0) / muscle.moment_arm
-    l_mt = muscle.optimal_fiber_length + muscle.tendon_slack_length - s * muscle.moment_arm * (q - q.mean())
+    l_mt = (muscle.optimal_fiber_length + muscle.tendon_slack_length
+            - s * muscle.moment_arm * (q - q.mean()))
     l_m = l_mt - muscle.tendon_slack_length - force / muscle.tendon_stiffness
-    v_m = _spectral_derivative(l_m, period)
-    f_l = muscle.force_length(l_m / muscle.optimal_fiber_length)
-    f_v = muscle.force_velocity(v_m / (muscle.max_shortening_velocity * muscle.optimal_fiber_length))
-    capacity = muscle.max_isometric_force * f_l * f_v
-    a = np.where(capacity > 0, force / np.where(capacity > 0, capacity, 1.0), np.inf)
-    finite = np.all(np.isfinite(a))
-    a_fin = np.where(np.isfinite(a), a, 1.0)
-    da = _spectral_derivative(a_fin, period)
-    dda = _spectral_derivative(da, period)
-    tau = muscle.activation_time
-    u = a_fin + 2 * tau * da + tau * tau * dda
-    feasible = bool(finite and a_fin.max() <= 1.0 and u.min() >= -1e-9 and u.max() <= 1.0)
+    omega_k = np.fft.rfftfreq(n, d=period / n) * 2 * np.pi
+    v_m = np.fft.irfft(np.fft.rfft(l_m) * 1j * omega_k, n)
+    capacity = (muscle.max_isometric_force
+                * muscle.force_length(l_m / muscle.optimal_fiber_length)
+                * muscle.force_velocity(v_m / (muscle.max_shortening_velocity
+                                               * muscle.optimal_fiber_length)))
+    ok = capacity > 0
+    a_req = np.where(ok, force / np.where(ok, capacity, 1.0), np.where(force > 0, np.inf, 0.0))
+    finite = bool(np.all(np.isfinite(a_req)))
+    spec = np.fft.rfft(np.where(np.isfinite(a_req), a_req, 1.0))
+    spec[harmonics + 1:] = 0.0
+    a = np.fft.irfft(spec, n)
+    u = np.fft.irfft(spec * (1 + 1j * omega_k * muscle.activation_time) ** 2, n)
+    delivered = s * muscle.moment_arm * a * capacity
+    feasible = bool(finite and a_req.max() <= 1.0 and u.min() >= -0.05 and u.max() <= 1.05)
     return HillSolution(time=t, force=force, fiber_length=l_m, fiber_velocity=v_m,
-                        activation=a_fin, excitation=u, feasible=feasible)
+                        required_activation=a_req, activation=a, excitation=u,
+                        delivered_torque=delivered, feasible=feasible)
+
+
+def hill_muscles(params) -> dict:
+    """The pectoralis (+ torque) and supracoracoideus (− torque) of a flapper model as
+    HillMuscle, F0 = σ m / (ρ l_opt) from each muscle's mass."""
+    mu = params.muscles
+    out = {}
+    for name, frac, sign in (("pectoralis", mu.pectoralis_mass_fraction, 1.0),
+                             ("supracoracoideus", mu.supracoracoideus_mass_fraction, -1.0)):
+        f0 = mu.specific_tension * frac * params.total_mass / (
+            mu.muscle_density * mu.optimal_fiber_length)
+        out[name] = HillMuscle(
+            max_isometric_force=f0, optimal_fiber_length=mu.optimal_fiber_length,
+            tendon_slack_length=mu.tendon_slack_length, moment_arm=mu.moment_arm,
+            max_shortening_velocity=mu.max_shortening_velocity,
+            activation_time=mu.activation_time, tendon_strain_at_f0=mu.tendon_strain_at_f0,
+            torque_sign=sign)
+    return out

@@ -165,10 +165,23 @@ class HoverKinematicsParameters:
 
 @dataclass(frozen=True)
 class MuscleParameters:
-    """Flight-muscle masses as fractions of body mass [-]."""
+    """Flight muscles: masses as fractions of body mass [-], and Hill-model constants.
+
+    specific_tension [Pa]; muscle_density [kg/m³]; optimal_fiber_length [m];
+    tendon_slack_length [m]; tendon_strain_at_f0 [-]; moment_arm [m];
+    max_shortening_velocity [optimal lengths/s]; activation_time: twitch time to peak [s]
+    """
 
     pectoralis_mass_fraction: float
     supracoracoideus_mass_fraction: float
+    specific_tension: float = 0.25e6
+    muscle_density: float = 1060.0
+    optimal_fiber_length: float = 0.012
+    tendon_slack_length: float = 0.005
+    tendon_strain_at_f0: float = 0.033
+    moment_arm: float = 0.001
+    max_shortening_velocity: float = 60.0
+    activation_time: float = 0.008
 
     def __post_init__(self):
         require_range("pectoralis_mass_fraction", self.pectoralis_mass_fraction, 0.0, 1.0,
@@ -271,8 +284,8 @@ def load_flapper(path) -> FlapperParameters:
             aoa_downstroke=k["aoa_downstroke"], aoa_upstroke=k["aoa_upstroke"],
             pitch_sharpness=k["pitch_sharpness"], pitch_phase=k["pitch_phase"],
             tip_twist=k["tip_twist"])
-        muscles = MuscleParameters(mu["pectoralis_mass_fraction"],
-                                   mu["supracoracoideus_mass_fraction"])
+        muscles = MuscleParameters(**{f.name: mu[f.name] for f in
+                                      dataclasses.fields(MuscleParameters) if f.name in mu})
         return FlapperParameters(
             name=m["name"], directory=path.parent, sdf_file=m.get("sdf"),
             body_name=m.get("body", "body"), wing_sides=tuple(m.get("wings", ("right", "left"))),
