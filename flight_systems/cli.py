@@ -69,11 +69,88 @@ def _add_hover(sub):
                    help="induced power from the paper's A9b trace (default) or the model's own force")
     a.add_argument("--diagram", action="store_true",
                    help="evaluate through the Drake Diagram instead of the batch analysis")
-    o = p.add_argument_group("output")
-    o.add_argument("--json", action="store_true", help="print one JSON object")
-    o.add_argument("--plot", metavar="FILE.png", help="write torque and power over the wingbeat")
-    o.add_argument("--overwrite", action="store_true", help="allow --plot to replace a file")
+    _add_output_options(p)
     p.set_defaults(run=_run_hover)
+
+
+def _add_elastic(sub):
+    p = sub.add_parser("elastic-sweep",
+                       help="sweep a shoulder spring's stiffness: muscle power, optimum, resonance")
+    p.add_argument("--model", default="anna_hummingbird",
+                   help="bundled model name or path to a parameters.toml")
+    p.add_argument("--stiffness-min", type=float, default=0.0,
+                   help="smallest stroke-spring stiffness per wing [N m/rad] (default 0)")
+    p.add_argument("--stiffness-max", type=float,
+                   help="largest stiffness [N m/rad] (default twice the resonant stiffness)")
+    p.add_argument("--points", type=int, default=30, help="number of stiffnesses (default 30)")
+    p.add_argument("--damping", type=float, default=0.0, help="spring damping [N m s/rad]")
+    p.add_argument("--cubic-stiffness", type=float, default=0.0,
+                   help="hardening cubic stiffness [N m/rad^3]")
+    p.add_argument("--samples", type=int, default=1000, help="samples per wingbeat")
+    p.add_argument("--workers", type=int, default=1, help="processes for the sweep (default 1)")
+    _add_output_options(p)
+    p.set_defaults(run=_run_elastic)
+
+
+def format_sweep(res) -> str:
+    lines = [f"flight-systems elastic-sweep: {res.model}  (stroke spring on each wing)", "",
+             "  stiffness [N m/rad]   muscle power, positive-only [W/kg]   peak [W/kg]"]
+    for k, pp, pk in zip(res.stiffness, res.muscle_positive_power, res.peak_muscle_power):
+        lines.append(f"  {k:19.4e}   {pp:34.2f}   {pk:11.1f}")
+    lines += ["",
+              f"  optimal stiffness      {res.optimal_stiffness:.4e} N m/rad "
+              f"({res.optimal_stiffness / res.resonant_stiffness:.3f} of resonance)",
+              f"  resonant stiffness     {res.resonant_stiffness:.4e} N m/rad "
+              f"(I_eff = {res.effective_inertia:.4g} kg m^2, omega = 2 pi f)",
+              f"  muscle power: no spring {res.no_spring.positive_power:.2f}, optimum "
+              f"{res.optimal_point.positive_power:.2f}, aerodynamic {res.aerodynamic_power:.2f} W/kg",
+              f"  negative work stored at the optimum  {100 * res.stored_fraction_at_optimum:.1f} %"]
+    return "\n".join(lines)
+
+
+def plot_sweep(res, path: Path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 4))
+    ax1.plot(res.stiffness, res.muscle_positive_power, "o-", label="positive-only")
+    ax1.plot(res.stiffness, res.peak_muscle_power, "s-", label="peak")
+    ax1.axhline(res.aerodynamic_power, color="k", ls="--", label="aerodynamic (perfect storage)")
+    ax1.axvline(res.resonant_stiffness, color="grey", ls=":", label="resonance I_eff ω²")
+    ax1.set_xlabel("stroke spring stiffness per wing [N m/rad]")
+    ax1.set_ylabel("muscle power [W/kg body]")
+    ax1.legend(fontsize=8)
+    wl = res.work_loops
+    ax2.plot(wl["stroke_angle"], 1e3 * wl["torque_no_spring"], label="muscle, no spring")
+    ax2.plot(wl["stroke_angle"], 1e3 * wl["torque_optimal"], label="muscle, optimal spring")
+    ax2.plot(wl["stroke_angle"], 1e3 * wl["spring_torque"], label="spring")
+    ax2.set_xlabel("stroke angle φ [rad]")
+    ax2.set_ylabel("stroke torque [mN m]")
+    ax2.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def _run_elastic(args):
+    from . import elastic
+    from .models import load_model
+
+    _check_plot_path(args)
+    res = elastic.simulate(params=load_model(args.model), stiffness_min=args.stiffness_min,
+                           stiffness_max=args.stiffness_max, points=args.points,
+                           damping=args.damping, cubic_stiffness=args.cubic_stiffness,
+                           samples=args.samples, workers=args.workers)
+    if args.plot:
+        plot_sweep(res, Path(args.plot))
+    if args.json:
+        print(json.dumps(res.summary()))
+    else:
+        print(format_sweep(res))
+        if args.plot:
+            print(f"\n  plot written to {args.plot}")
+    return 0
 
 
 def apply_overrides(params, args):
@@ -164,18 +241,32 @@ def plot_hover(result, path: Path):
     plt.close(fig)
 
 
+def _check_plot_path(args):
+    """Refuse a --plot target that is not .png, sits in a missing folder, or would
+    replace a file without --overwrite (before any computing)."""
+    if not args.plot:
+        return
+    path = Path(args.plot)
+    if path.suffix.lower() != ".png":
+        raise ValueError(f"--plot {args.plot!r} is not allowed: the file must end in .png")
+    if path.exists() and not args.overwrite:
+        raise ValueError(f"--plot {args.plot!r} exists; pass --overwrite to replace it")
+    if not path.parent.resolve().is_dir():
+        raise FileNotFoundError(f"--plot {args.plot!r}: folder {str(path.parent)!r} does not exist")
+
+
+def _add_output_options(p):
+    o = p.add_argument_group("output")
+    o.add_argument("--json", action="store_true", help="print one JSON object")
+    o.add_argument("--plot", metavar="FILE.png", help="write a figure")
+    o.add_argument("--overwrite", action="store_true", help="allow --plot to replace a file")
+
+
 def _run_hover(args):
     from .hover import analyze_hover, evaluate_hover_diagram
     from .models import load_model, model_file_is_generated
 
-    if args.plot:
-        path = Path(args.plot)
-        if path.suffix.lower() != ".png":
-            raise ValueError(f"--plot {args.plot!r} is not allowed: the file must end in .png")
-        if path.exists() and not args.overwrite:
-            raise ValueError(f"--plot {args.plot!r} exists; pass --overwrite to replace it")
-        if not path.parent.resolve().is_dir():
-            raise FileNotFoundError(f"--plot {args.plot!r}: folder {str(path.parent)!r} does not exist")
+    _check_plot_path(args)
     params = apply_overrides(load_model(args.model), args)
     # An SDF edited by hand is the truth: evaluate it through the Drake Diagram.
     use_diagram = args.diagram or not model_file_is_generated(params)
@@ -197,6 +288,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="flight-systems", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     _add_hover(sub)
+    _add_elastic(sub)
     return parser
 
 
