@@ -284,11 +284,70 @@ def _run_hover(args):
     return 0
 
 
+def _add_reorient(sub):
+    p = sub.add_parser("reorient", help="body reorientation by wing inertia (Bergou et al. 2015)")
+    p.add_argument("--model", default="minimal-bat",
+                   choices=("minimal-bat", "fruit-fly", "articulated-bat"))
+    p.add_argument("--maneuver", default="roll", choices=("roll", "pitch", "landing"))
+    p.add_argument("--wing-inertia-ratio", type=float, help="I* = I_w / I_b [-]")
+    p.add_argument("--drag-coefficient", type=float, help="C*, scaled wing drag (Eqn 5) [-]")
+    p.add_argument("--wingbeats", type=int, default=3, help="wingbeats to simulate (default 3)")
+    p.add_argument("--kinematics", metavar="FILE.csv",
+                   help="articulated bat: joint trajectories (time column + one per joint)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--html", metavar="FILE.html", help="save the Meshcat animation")
+    p.add_argument("--overwrite", action="store_true", help="allow --html to replace a file")
+    p.set_defaults(run=_run_reorient)
+
+
+def _check_new_file(option, value, suffix, overwrite):
+    path = Path(value)
+    if path.suffix.lower() != suffix:
+        raise ValueError(f"{option} {value!r} is not allowed: the file must end in {suffix}")
+    if path.exists() and not overwrite:
+        raise ValueError(f"{option} {value!r} exists; pass --overwrite to replace it")
+    if not path.parent.resolve().is_dir():
+        raise FileNotFoundError(f"{option} {value!r}: folder {str(path.parent)!r} does not exist")
+    return path
+
+
+def _run_reorient(args):
+    from . import reorient
+
+    html = _check_new_file("--html", args.html, ".html", args.overwrite) if args.html else None
+    if args.model == "articulated-bat":
+        from . import articulated
+        summary = articulated.run_cli(args, html)
+    else:
+        if args.maneuver not in reorient.MANEUVERS:
+            raise ValueError(f"--maneuver {args.maneuver!r} is not allowed for {args.model}: "
+                             "choose roll or pitch")
+        if args.kinematics:
+            raise ValueError("--kinematics is only allowed with --model articulated-bat")
+        res = reorient.simulate(model=args.model, maneuver=args.maneuver,
+                                wing_inertia_ratio=args.wing_inertia_ratio,
+                                drag_coefficient=args.drag_coefficient, wingbeats=args.wingbeats)
+        if html is not None:
+            from .visualize import save_animation_html
+            save_animation_html(reorient.add_minimal_model(res.params, res.maneuver),
+                                res.time, res.flight.q, html)
+        summary = res.summary()
+    if args.json:
+        print(json.dumps(summary))
+    else:
+        for k, v in summary.items():
+            if isinstance(v, list) and v and isinstance(v[0], float):
+                v = ", ".join(f"{x:.2f}" for x in v[:12]) + (" …" if len(v) > 12 else "")
+            print(f"  {k:<30} {v}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="flight-systems", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     _add_hover(sub)
     _add_elastic(sub)
+    _add_reorient(sub)
     return parser
 
 

@@ -81,11 +81,19 @@ class PrescribedMotionDriver(LeafSystem):
     - ``joint_powers``: τ_p,i q̇_p,i per prescribed joint [W]
     - ``joint_velocities``: q̇_p of the plant [rad/s]
     - ``generalized_accelerations``: the v̇ the plant will have (all velocities)
+    - ``momentum``: [angular momentum about the centre of mass (or ``momentum_point``);
+      linear momentum] of the whole plant, in W [kg m²/s; kg m/s]
+    - ``center_of_mass``: p_WScm, the plant's centre of mass in W [m]
 
-    tracking_frequency: natural frequency ω of the PD correction, Kp = ω², Kd = 2ω [rad/s]
+    tracking_frequency: natural frequency ω of the PD correction, Kp = ω², Kd = 2ω [rad/s];
+        0 disables it (the plant then integrates the prescribed accelerations exactly, which
+        with an accurate integrator tracks best and is not stiff)
+    momentum_point: p_WP about which ``momentum`` is taken [m]; None: the centre of mass.
+        A body pinned at a fixed point conserves angular momentum about that point.
     """
 
-    def __init__(self, plant, joint_names, tracking_frequency: float = 2000.0):
+    def __init__(self, plant, joint_names, tracking_frequency: float = 2000.0,
+                 momentum_point=None):
         super().__init__()
         require_nonnegative("tracking_frequency", tracking_frequency, "rad/s")
         self._plant = plant
@@ -94,6 +102,7 @@ class PrescribedMotionDriver(LeafSystem):
         self._q_idx, self._v_idx = _joint_indices(plant, joint_names)
         nv = plant.num_velocities()
         self._free = np.array(sorted(set(range(nv)) - set(self._v_idx.tolist())), dtype=int)
+        self._momentum_point = None if momentum_point is None else np.asarray(momentum_point, float)
         self._kp = tracking_frequency ** 2
         self._kd = 2.0 * tracking_frequency
         n = len(self._names)
@@ -123,6 +132,11 @@ class PrescribedMotionDriver(LeafSystem):
         self._vdot_out = self.DeclareVectorOutputPort(
             "generalized_accelerations", nv, lambda c, o: o.SetFromVector(self._eval(c)["vdot"]),
             dep)
+        state_dep = {self._state_in.ticket()}
+        self._momentum_out = self.DeclareVectorOutputPort("momentum", 6, self._calc_momentum,
+                                                          state_dep)
+        self._com_out = self.DeclareVectorOutputPort("center_of_mass", 3, self._calc_com,
+                                                     state_dep)
 
     @property
     def joint_names(self):
@@ -189,6 +203,24 @@ class PrescribedMotionDriver(LeafSystem):
 
     def get_applied_spatial_forces_input_port(self):
         return self._forces_in
+
+    def _calc_momentum(self, context, output):
+        plant, ctx = self._plant, self._ctx
+        plant.SetPositionsAndVelocities(ctx, self._state_in.Eval(context))
+        p = (plant.CalcCenterOfMassPositionInWorld(ctx) if self._momentum_point is None
+             else self._momentum_point)
+        h = plant.CalcSpatialMomentumInWorldAboutPoint(ctx, p)
+        output.SetFromVector(np.concatenate([h.rotational(), h.translational()]))
+
+    def _calc_com(self, context, output):
+        self._plant.SetPositionsAndVelocities(self._ctx, self._state_in.Eval(context))
+        output.SetFromVector(self._plant.CalcCenterOfMassPositionInWorld(self._ctx))
+
+    def get_momentum_output_port(self):
+        return self._momentum_out
+
+    def get_center_of_mass_output_port(self):
+        return self._com_out
 
     def get_applied_generalized_forces_input_port(self):
         return self._generalized_in

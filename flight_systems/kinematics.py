@@ -155,6 +155,81 @@ class KinematicsSource(ABC):
         return None
 
 
+class JointSchedules(KinematicsSource):
+    """Each named joint follows its own :class:`AngleSchedule` (any unit: a prismatic
+    joint's schedule is in m).
+
+    schedules: {joint name: AngleSchedule}; period: motion period [s] or None
+    """
+
+    def __init__(self, schedules: dict, period: float | None = None):
+        if not schedules:
+            raise ValueError("schedules = {} is not allowed: give at least one joint")
+        self._schedules = dict(schedules)
+        self._period = period
+
+    @property
+    def joint_names(self):
+        return tuple(self._schedules)
+
+    @property
+    def period(self):
+        return self._period
+
+    def evaluate(self, t):
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        cols = [s.evaluate(t) for s in self._schedules.values()]
+        return tuple(np.stack([c[k] for c in cols], axis=-1) for k in range(3))
+
+
+class TabulatedKinematics(KinematicsSource):
+    """Joint trajectories from samples, interpolated by cubic splines (scipy), with the
+    spline's exact first and second derivatives. Times outside the table hold the end
+    values at rest.
+
+    time: strictly increasing sample times [s]; positions: {joint: samples} [rad or m]
+    """
+
+    def __init__(self, time, positions: dict):
+        from scipy.interpolate import CubicSpline
+
+        t = np.asarray(time, dtype=float)
+        if t.ndim != 1 or t.size < 4:
+            raise ValueError("a kinematics table needs at least 4 time samples")
+        bad = np.nonzero(np.diff(t) <= 0)[0]
+        if bad.size:
+            raise ValueError(f"time is not strictly increasing at sample {bad[0] + 1} "
+                             f"(t = {t[bad[0]]!r} then {t[bad[0] + 1]!r})")
+        self._t = t
+        self._names = tuple(positions)
+        self._splines = []
+        for name in self._names:
+            y = np.asarray(positions[name], dtype=float)
+            if y.shape != t.shape:
+                raise ValueError(f"joint {name!r} has {y.size} samples; time has {t.size}")
+            if not np.all(np.isfinite(y)):
+                raise ValueError(f"joint {name!r} has a NaN or infinite value at sample "
+                                 f"{int(np.nonzero(~np.isfinite(y))[0][0])}")
+            self._splines.append(CubicSpline(t, y, bc_type="clamped"))
+
+    @property
+    def joint_names(self):
+        return self._names
+
+    @property
+    def duration(self) -> tuple[float, float]:
+        return float(self._t[0]), float(self._t[-1])
+
+    def evaluate(self, t):
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        inside = (t >= self._t[0]) & (t <= self._t[-1])
+        tc = np.clip(t, self._t[0], self._t[-1])
+        q = np.stack([s(tc) for s in self._splines], axis=-1)
+        v = np.stack([s(tc, 1) for s in self._splines], axis=-1) * inside[:, None]
+        a = np.stack([s(tc, 2) for s in self._splines], axis=-1) * inside[:, None]
+        return q, v, a
+
+
 @dataclass(frozen=True)
 class WingJointNames:
     """Names of one wing's shoulder joints in the plant (stroke φ, deviation γ, pitch η)."""

@@ -1,0 +1,197 @@
+"""Free flight with prescribed joints: any MultibodyPlant, chosen joints driven, the rest free.
+
+:func:`build_free_flight_diagram` wires a :class:`~flight_systems.kinematics.KinematicsSourceSystem`
+and a :class:`~flight_systems.driver.PrescribedMotionDriver` to a continuous MultibodyPlant,
+optionally with an aerodynamics system whose spatial forces reach both the plant and the
+driver, and logs the plant state, joint torques, momentum and centre of mass.
+:func:`simulate_free_flight` integrates it with an error-controlled Runge–Kutta scheme.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .driver import PrescribedMotionDriver
+from .kinematics import KinematicsSource, KinematicsSourceSystem
+from .validation import require_positive
+
+
+@dataclass
+class FreeFlightResult:
+    """Logged time series of a free-flight simulation (SI units).
+
+    time (n,); q, v: plant positions and velocities (n, nq), (n, nv)
+    joint_names: prescribed joints; q_desired: their prescription (n, joints)
+    q_joints: their plant values (n, joints); torque: joint torques (n, joints) [N m]
+    momentum: [H about the centre of mass; linear momentum] in W (n, 6)
+    center_of_mass: (n, 3) [m]
+    """
+
+    time: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    joint_names: tuple
+    q_desired: np.ndarray
+    q_joints: np.ndarray
+    torque: np.ndarray
+    momentum: np.ndarray
+    center_of_mass: np.ndarray
+    position_names: tuple = ()
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def max_tracking_error(self) -> float:
+        """Largest |q − q_d| over the prescribed joints [rad or m]."""
+        return float(np.max(np.abs(self.q_joints - self.q_desired)))
+
+    def position(self, name: str) -> np.ndarray:
+        return self.q[:, self.position_names.index(name)]
+
+
+@dataclass
+class FreeFlightDiagram:
+    diagram: object
+    plant: object
+    kinematics: object
+    driver: object
+    aerodynamics: object | None
+    loggers: dict
+    scene_graph: object | None = None
+
+
+def build_free_flight_diagram(add_model, source: KinematicsSource, *, aerodynamics=None,
+                              gravity: bool = True, log_period: float = 1e-3,
+                              tracking_frequency: float = 0.0, scene_graph: bool = False,
+                              momentum_point=None, builder=None) -> FreeFlightDiagram:
+    """Diagram: kinematics source → driver → continuous plant, optional aerodynamics.
+
+    add_model: callable(plant) adding the model before Finalize
+    aerodynamics: callable(builder, plant) returning a system with
+        ``get_body_poses_input_port``, ``get_body_spatial_velocities_input_port`` and
+        ``get_spatial_forces_output_port`` (e.g. RollDragTorque), or None
+    scene_graph: register geometry with a SceneGraph (for visualisation)
+    tracking_frequency, momentum_point: see PrescribedMotionDriver (default: no PD
+        correction — the error-controlled integrator tracks the prescription)
+    """
+    from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
+    from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.primitives import LogVectorOutput
+
+    require_positive("log_period", log_period, "s")
+    own = builder is None
+    builder = builder or DiagramBuilder()
+    sg = None
+    if scene_graph:
+        plant, sg = AddMultibodyPlantSceneGraph(builder, 0.0)
+    else:
+        plant = builder.AddSystem(MultibodyPlant(0.0))
+    plant.set_name("plant")
+    add_model(plant)
+    if not gravity:
+        plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, 0.0])
+    plant.Finalize()
+    kin = builder.AddSystem(KinematicsSourceSystem(source))
+    kin.set_name("kinematics")
+    driver = builder.AddSystem(PrescribedMotionDriver(plant, source.joint_names,
+                                                      tracking_frequency, momentum_point))
+    driver.set_name("driver")
+    builder.Connect(plant.get_state_output_port(), driver.get_plant_state_input_port())
+    builder.Connect(kin.get_desired_state_output_port(), driver.get_desired_state_input_port())
+    builder.Connect(kin.get_desired_accelerations_output_port(),
+                    driver.get_desired_accelerations_input_port())
+    builder.Connect(driver.get_generalized_forces_output_port(),
+                    plant.get_applied_generalized_force_input_port())
+    aero = None
+    if aerodynamics is not None:
+        aero = aerodynamics(builder, plant)
+        builder.Connect(plant.get_body_poses_output_port(), aero.get_body_poses_input_port())
+        builder.Connect(plant.get_body_spatial_velocities_output_port(),
+                        aero.get_body_spatial_velocities_input_port())
+        builder.Connect(aero.get_spatial_forces_output_port(),
+                        plant.get_applied_spatial_force_input_port())
+        builder.Connect(aero.get_spatial_forces_output_port(),
+                        driver.get_applied_spatial_forces_input_port())
+    loggers = {
+        "state": LogVectorOutput(plant.get_state_output_port(), builder, log_period),
+        "q_desired": LogVectorOutput(kin.get_desired_positions_output_port(), builder, log_period),
+        "torque": LogVectorOutput(driver.get_joint_torques_output_port(), builder, log_period),
+        "momentum": LogVectorOutput(driver.get_momentum_output_port(), builder, log_period),
+        "com": LogVectorOutput(driver.get_center_of_mass_output_port(), builder, log_period),
+    }
+    for k, lg in loggers.items():
+        lg.set_name(f"log_{k}")
+    diagram = builder.Build() if own else None
+    return FreeFlightDiagram(diagram=diagram, plant=plant, kinematics=kin, driver=driver,
+                             aerodynamics=aero, loggers=loggers, scene_graph=sg)
+
+
+def set_prescribed_initial_state(fd: FreeFlightDiagram, root_context, t0: float = 0.0):
+    """Put the prescribed joints at their prescription at t0 (free coordinates untouched)."""
+    plant = fd.plant
+    ctx = plant.GetMyMutableContextFromRoot(root_context)
+    source = fd.kinematics.source
+    q, v, _ = source.evaluate(np.array([t0]))
+    x = plant.GetPositionsAndVelocities(ctx).copy()
+    nq = plant.num_positions()
+    for k, name in enumerate(source.joint_names):
+        j = plant.GetJointByName(name)
+        x[j.position_start()] = q[0, k]
+        x[nq + j.velocity_start()] = v[0, k]
+    plant.SetPositionsAndVelocities(ctx, x)
+
+
+def simulate_free_flight(fd: FreeFlightDiagram, duration: float, *, accuracy: float = 1e-9,
+                         integrator: str = "runge_kutta5", initialize=None) -> FreeFlightResult:
+    """Integrate ``fd`` from t = 0 for ``duration`` [s] and collect its logs.
+
+    initialize: optional callable(plant, plant_context) to set free coordinates first.
+    """
+    from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
+
+    require_positive("duration", duration, "s")
+    sim = Simulator(fd.diagram)
+    ctx = sim.get_mutable_context()
+    if initialize is not None:
+        initialize(fd.plant, fd.plant.GetMyMutableContextFromRoot(ctx))
+    set_prescribed_initial_state(fd, ctx)
+    ResetIntegratorFromFlags(sim, integrator, 0.01 * duration)
+    sim.get_mutable_integrator().set_target_accuracy(accuracy)
+    sim.Initialize()
+    sim.AdvanceTo(duration)
+    logs = {k: lg.FindLog(ctx) for k, lg in fd.loggers.items()}
+    plant = fd.plant
+    nq = plant.num_positions()
+    state = logs["state"].data().T
+    source = fd.kinematics.source
+    q_idx = [plant.GetJointByName(n).position_start() for n in source.joint_names]
+    return FreeFlightResult(
+        time=logs["state"].sample_times(), q=state[:, :nq], v=state[:, nq:],
+        joint_names=source.joint_names, q_desired=logs["q_desired"].data().T,
+        q_joints=state[:, q_idx], torque=logs["torque"].data().T,
+        momentum=logs["momentum"].data().T, center_of_mass=logs["com"].data().T,
+        position_names=tuple(plant.GetPositionNames(False, False)))
+
+
+def bodies_momentum(plant, context, bodies, point) -> np.ndarray:
+    """[angular momentum about ``point``; linear momentum] of some bodies, in W."""
+    total = np.zeros(6)
+    for body in bodies:
+        X_WB = plant.EvalBodyPoseInWorld(context, body)
+        V_WB = plant.EvalBodySpatialVelocityInWorld(context, body)
+        M_BBo_W = body.CalcSpatialInertiaInBodyFrame(context).ReExpress(X_WB.rotation())
+        h = (M_BBo_W * V_WB).Shift(np.asarray(point, float) - X_WB.translation())
+        total += np.concatenate([h.rotational(), h.translational()])
+    return total
+
+
+def momentum_series(fd: FreeFlightDiagram, result: FreeFlightResult, bodies, point) -> np.ndarray:
+    """:func:`bodies_momentum` at every logged sample, shape (n, 6)."""
+    plant = fd.plant
+    ctx = plant.CreateDefaultContext()
+    out = np.empty((result.time.size, 6))
+    for k in range(result.time.size):
+        plant.SetPositionsAndVelocities(ctx, np.concatenate([result.q[k], result.v[k]]))
+        out[k] = bodies_momentum(plant, ctx, bodies, point)
+    return out

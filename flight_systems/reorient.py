@@ -1,0 +1,403 @@
+"""Body reorientation by wing inertia: the minimal bat and fly of Bergou et al. 2015.
+
+Bergou, Swartz, Vejdani, Riskin, Reimnitz, Taubin & Breuer (2015) *PLoS Biol.* 13:
+e1002297, "Falling with style". The minimal model (their Eqns 2–8, Table 1) is built as a
+MultibodyPlant:
+
+- **roll** (Eqns 2–6): a body on a roll joint (about W x) with roll inertia I_b; each wing
+  a flap link on a revolute joint about the same axis (right +x, left −x, so both flap
+  with φ_w) and, on a prismatic joint along its span, a point mass m at radius e·s̄ with
+  m s̄² = I_w = I* I_b, so the wing's inertia about the axis is e² I_w (Eqn 2). The drag
+  torque of Eqns 4–5 acts on each wing.
+- **pitch** (Eqns 7–8): a body on a pitch joint (about W y) with pitch inertia I_p; each
+  wing a massless protraction link (revolute about the body's vertical) and a rectangular
+  plate (span s̄, chord c̄, mass M_w, root on the pitch axis) on a flap joint about the
+  chord-wise axis, M_w s̄²/3 = I_w = I* I_b.
+
+Time runs in wingbeats when ``wingbeat_frequency`` = 1 Hz (the paper's nondimensional
+time); the roll or pitch per wingbeat does not depend on the frequency (Eqn 3 with Eqn 5
+scales as f² on both sides). Gravity is off: the paper drops its torque as negligible.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.math import RigidTransform
+from pydrake.multibody.math import SpatialForce, SpatialVelocity
+from pydrake.multibody.plant import ExternallyAppliedSpatialForce
+from pydrake.systems.framework import LeafSystem
+from scipy.integrate import solve_ivp
+
+from .kinematics import FourierSeries, JointSchedules
+from .validation import require_nonnegative, require_positive, require_range
+
+MANEUVERS = ("roll", "pitch")
+
+
+@dataclass(frozen=True)
+class MinimalFlyerParameters:
+    """Constants of the minimal model (Bergou et al. 2015, Table 1), SI units.
+
+    body_inertia: I_b, body moment of inertia about the roll axis [kg m²]
+    wing_inertia_ratio: I* = I_w / I_b [-]
+    drag_coefficient: C* = ρ C_d c̄ s̄⁴ / (8 I_b), scaled drag of Eqn 5 [-]
+    span, chord: mean wingspan s̄ and chord c̄ of one wing [m]
+    pitch_inertia_ratio: I_p / I_b, body pitch over roll inertia; not in Table 1. Default
+        2.5, a uniform ellipsoidal torso of semi-axes a = 2b: I_p/I_b = (a² + b²)/(2b²).
+        (The paper's ≈ 60° of pitch per wingbeat needs I_p ≈ 4.2 I_b; see README) [-]
+    flap_amplitude: φ_w amplitude (Eqns 6, 8: 30°) [rad]
+    sweep_amplitude: protraction θ_r amplitude (Eqn 8: 22.5°) [rad]
+    sweep_third_harmonic: A3 of S5 Fig D (1: Eqn 8; 0: pure sinusoid) [-]
+    wingbeat_frequency: f [Hz]; 1 gives the paper's nondimensional time
+    residual_wing_inertia: rotational inertia of the roll model's flap link, as a fraction
+        of I_w, that keeps the joint's inertia non-zero when the wing is fully retracted
+        (e = 0) [-]; included in the reference integration of Eqn 3 too
+    """
+
+    name: str
+    body_inertia: float
+    wing_inertia_ratio: float
+    drag_coefficient: float
+    span: float
+    chord: float
+    pitch_inertia_ratio: float = 2.5
+    flap_amplitude: float = np.radians(30.0)
+    sweep_amplitude: float = np.radians(22.5)
+    sweep_third_harmonic: float = 1.0
+    wingbeat_frequency: float = 1.0
+    residual_wing_inertia: float = 1e-6
+
+    def __post_init__(self):
+        require_positive("body_inertia", self.body_inertia, "kg m^2")
+        require_positive("wing_inertia_ratio", self.wing_inertia_ratio)
+        require_nonnegative("drag_coefficient", self.drag_coefficient)
+        require_positive("span", self.span, "m")
+        require_positive("chord", self.chord, "m")
+        require_positive("pitch_inertia_ratio", self.pitch_inertia_ratio)
+        require_range("flap_amplitude", self.flap_amplitude, 0.0, np.pi / 2, low_open=True,
+                      unit="rad")
+        require_range("sweep_amplitude", self.sweep_amplitude, 0.0, np.pi / 2, unit="rad")
+        require_range("sweep_third_harmonic", self.sweep_third_harmonic, 0.0, 1.0)
+        require_positive("wingbeat_frequency", self.wingbeat_frequency, "Hz")
+        require_nonnegative("residual_wing_inertia", self.residual_wing_inertia)
+
+    @property
+    def wing_inertia(self) -> float:
+        """I_w = I* I_b [kg m²]."""
+        return self.wing_inertia_ratio * self.body_inertia
+
+    def with_(self, **changes) -> "MinimalFlyerParameters":
+        return replace(self, **changes)
+
+
+#: Bergou et al. 2015, Table 1 (bat column): I_b = 20 g cm², I_w = 100 g cm², c̄ = 5 cm,
+#: s̄ = 11 cm, C* = 1. The paper's C* = 1.0 is its stated value (Table 1), not recomputed.
+MINIMAL_BAT = MinimalFlyerParameters(name="minimal-bat", body_inertia=20e-7,
+                                     wing_inertia_ratio=5.0, drag_coefficient=1.0,
+                                     span=0.11, chord=0.05)
+#: Bergou et al. 2015, Table 1 (fruit-fly column): I_b = 1e-6 g cm², I_w = 2e-8 g cm²,
+#: c̄ = 0.1 cm, s̄ = 0.2 cm, C* = 0.05.
+FRUIT_FLY = MinimalFlyerParameters(name="fruit-fly", body_inertia=1e-13,
+                                   wing_inertia_ratio=0.02, drag_coefficient=0.05,
+                                   span=0.002, chord=0.001)
+MINIMAL_MODELS = {"minimal-bat": MINIMAL_BAT, "fruit-fly": FRUIT_FLY}
+
+
+def _inertial(mass, ixx, iyy, izz, pose=(0.0, 0.0, 0.0)):
+    return (f"<inertial><pose>{pose[0]:.12g} {pose[1]:.12g} {pose[2]:.12g} 0 0 0</pose>"
+            f"<mass>{mass:.12g}</mass><inertia><ixx>{ixx:.12g}</ixx><iyy>{iyy:.12g}</iyy>"
+            f"<izz>{izz:.12g}</izz><ixy>0</ixy><ixz>0</ixz><iyz>0</iyz></inertia></inertial>")
+
+
+def _box(name, size, pose=(0.0, 0.0, 0.0)):
+    return (f'<visual name="{name}"><pose>{pose[0]:.6g} {pose[1]:.6g} {pose[2]:.6g} 0 0 0</pose>'
+            f"<geometry><box><size>{size[0]:.6g} {size[1]:.6g} {size[2]:.6g}</size></box>"
+            "</geometry></visual>")
+
+
+def add_minimal_model(params: MinimalFlyerParameters, maneuver: str):
+    """A callable(plant) that parses the minimal model's SDF into ``plant``."""
+    from pydrake.multibody.parsing import Parser
+
+    sdf = minimal_sdf(params, maneuver)
+    return lambda plant: Parser(plant).AddModels(file_contents=sdf, file_type="sdf")
+
+
+def _joint(name, kind, parent, child, axis):
+    lim = "<limit><effort>0</effort></limit>" if kind == "revolute" else \
+        "<limit><lower>-10</lower><upper>10</upper><effort>0</effort></limit>"
+    return (f'<joint name="{name}" type="{kind}"><parent>{parent}</parent><child>{child}</child>'
+            f"<axis><xyz>{axis[0]} {axis[1]} {axis[2]}</xyz>{lim}</axis></joint>")
+
+
+def minimal_sdf(p: MinimalFlyerParameters, maneuver: str) -> str:
+    """SDFormat text of the minimal roll or pitch model (see module docstring)."""
+    if maneuver not in MANEUVERS:
+        raise ValueError(f"maneuver = {maneuver!r} is not allowed: choose roll or pitch")
+    Ib, Iw, s, c = p.body_inertia, p.wing_inertia, p.span, p.chord
+    out = ['<?xml version="1.0"?>', '<sdf version="1.9">', f'<model name="{p.name}-{maneuver}">']
+    if maneuver == "roll":
+        # body mass only fixes the units of its inertia; it sits on the axis
+        out.append(f'<link name="body">{_inertial(1.0, Ib, Ib, Ib)}{_box("torso", (s, c / 2, c / 2))}</link>')
+        out.append(_joint("roll", "revolute", "world", "body", (1, 0, 0)))
+        m = Iw / s ** 2
+        eps = p.residual_wing_inertia * Iw
+        # the flap link needs a little mass for SDFormat to accept its inertia; on the
+        # roll axis it adds nothing to the roll dynamics
+        for side, sign in (("right", -1.0), ("left", 1.0)):
+            out.append(f'<link name="{side}_wing">{_inertial(1e-9 * m, eps, eps, eps)}'
+                       f'{_box("membrane", (c, s, 0.002), (0, sign * s / 2, 0))}</link>')
+            out.append(f'<link name="{side}_wing_mass">{_inertial(m, 0.0, 0.0, 0.0)}'
+                       f'<visual name="mass"><geometry><sphere><radius>{c / 4:.6g}</radius>'
+                       "</sphere></geometry></visual></link>")
+            out.append(_joint(f"{side}_flap", "revolute", "body", f"{side}_wing",
+                              (-sign, 0, 0)))
+            out.append(_joint(f"{side}_extension", "prismatic", f"{side}_wing",
+                              f"{side}_wing_mass", (0, sign, 0)))
+    else:
+        Ip = p.pitch_inertia_ratio * Ib
+        out.append(f'<link name="body">{_inertial(1.0, Ib, Ip, Ib)}{_box("torso", (s, c / 2, c / 2))}</link>')
+        out.append(_joint("pitch", "revolute", "world", "body", (0, 1, 0)))
+        M = 3.0 * Iw / s ** 2
+        for side, sign in (("right", -1.0), ("left", 1.0)):
+            out.append(f'<link name="{side}_protraction_link">{_inertial(0.0, 0, 0, 0)}</link>')
+            com = (0.0, sign * s / 2, 0.0)
+            out.append(f'<link name="{side}_wing">'
+                       f'{_inertial(M, M * s * s / 12, M * c * c / 12, M * (s * s + c * c) / 12, com)}'
+                       f'{_box("membrane", (c, s, 0.002), com)}</link>')
+            out.append(_joint(f"{side}_protraction", "revolute", "body",
+                              f"{side}_protraction_link", (0, 0, sign)))
+            out.append(_joint(f"{side}_flap", "revolute", f"{side}_protraction_link",
+                              f"{side}_wing", (-sign, 0, 0)))
+    out += ["</model>", "</sdf>", ""]
+    return "\n".join(out)
+
+
+def minimal_kinematics(p: MinimalFlyerParameters, maneuver: str) -> JointSchedules:
+    """Eqn 6 (roll: φ_w = 30° cos 2πt, e_l = 1, e_r = ½(1 + sin 2πt)) or Eqn 8 (pitch:
+    φ_w as before, θ_r = θ_l = 22.5° (½ + (2/π)(sin 2πt + (A3/3) sin 6πt)))."""
+    f = p.wingbeat_frequency
+    flap = FourierSeries(f, 0.0, cosine=(p.flap_amplitude,))
+    if maneuver == "roll":
+        s = p.span
+        return JointSchedules({
+            "right_flap": flap, "left_flap": flap,
+            "right_extension": FourierSeries(f, 0.5 * s, sine=(0.5 * s,)),
+            "left_extension": FourierSeries(f, s)}, period=1.0 / f)
+    if maneuver == "pitch":
+        A = p.sweep_amplitude
+        sweep = FourierSeries(f, A / 2, sine=(2 * A / np.pi, 0.0,
+                                              2 * A / np.pi * p.sweep_third_harmonic / 3))
+        return JointSchedules({"right_flap": flap, "left_flap": flap,
+                               "right_protraction": sweep, "left_protraction": sweep},
+                              period=1.0 / f)
+    raise ValueError(f"maneuver = {maneuver!r} is not allowed: choose roll or pitch")
+
+
+class RollDragTorque(LeafSystem):
+    """Wing drag torque of the minimal roll model (Bergou et al. 2015, Eqns 4–5).
+
+    Each wing's drag torque about the roll axis is −C* I_b ω|ω| e⁴, with ω the wing's
+    angular velocity about the axis (ψ̇ ± φ̇_w) and e its extension, read from the plant's
+    body poses (radius of the wing mass over s̄) and velocities. Output
+    ``spatial_forces``: list[ExternallyAppliedSpatialForce] on the flap links.
+    """
+
+    def __init__(self, plant, p: MinimalFlyerParameters):
+        super().__init__()
+        self._k = p.drag_coefficient * p.body_inertia
+        self._span = p.span
+        self._bodies = [(plant.GetBodyByName(f"{s}_wing").index(),
+                         plant.GetBodyByName(f"{s}_wing_mass").index()) for s in ("right", "left")]
+        self._poses = self.DeclareAbstractInputPort("body_poses",
+                                                    AbstractValue.Make([RigidTransform()]))
+        self._vels = self.DeclareAbstractInputPort("body_spatial_velocities",
+                                                   AbstractValue.Make([SpatialVelocity()]))
+        self._out = self.DeclareAbstractOutputPort(
+            "spatial_forces", lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]),
+            self._calc)
+
+    def _calc(self, context, output):
+        poses, vels = self._poses.Eval(context), self._vels.Eval(context)
+        forces = []
+        for wing, mass in self._bodies:
+            w = vels[int(wing)].rotational()[0]
+            r = poses[int(mass)].translation()
+            e = np.hypot(r[1], r[2]) / self._span
+            f = ExternallyAppliedSpatialForce()
+            f.body_index = wing
+            f.p_BoBq_B = np.zeros(3)
+            f.F_Bq_W = SpatialForce([-self._k * w * abs(w) * e ** 4, 0.0, 0.0], np.zeros(3))
+            forces.append(f)
+        output.set_value(forces)
+
+    def get_body_poses_input_port(self):
+        return self._poses
+
+    def get_body_spatial_velocities_input_port(self):
+        return self._vels
+
+    def get_spatial_forces_output_port(self):
+        return self._out
+
+
+def roll_reference(p: MinimalFlyerParameters, t_eval) -> np.ndarray:
+    """Roll angle ψ(t) by direct integration of Bergou et al. 2015, Eqn 3 (gravity term
+    dropped), with τ_e of Eqn 5 (dimensional time, see module docstring) [rad].
+
+    Eqn 3 is integrated for the generalized momentum h = (1 + (e_l² + e_r²) I*) ψ̇ +
+    (e_r² − e_l²) I* φ̇_w (here with the flap link's residual inertia ε added to each e²).
+    """
+    kin = minimal_kinematics(p, "roll")
+    names = kin.joint_names
+    Istar, eps, Cs = p.wing_inertia_ratio, p.residual_wing_inertia, p.drag_coefficient
+
+    def state(t):
+        q, v, _ = kin.evaluate(np.array([t]))
+        q, v = q[0], v[0]
+        er2 = (q[names.index("right_extension")] / p.span) ** 2
+        el2 = (q[names.index("left_extension")] / p.span) ** 2
+        return er2, el2, v[names.index("right_flap")]
+
+    def rhs(t, y):
+        psi, h = y
+        er2, el2, dphi = state(t)
+        a = 1 + (er2 + el2 + 2 * eps) * Istar
+        b = ((er2 + eps) - (el2 + eps)) * Istar
+        dpsi = (h - b * dphi) / a
+        wl, wr = dpsi - dphi, dpsi + dphi
+        tau = -Cs * (wl * abs(wl) * el2 ** 2 + wr * abs(wr) * er2 ** 2)
+        return [dpsi, tau]
+
+    er2, el2, dphi = state(0.0)
+    h0 = ((er2 + eps) - (el2 + eps)) * Istar * dphi  # body at rest initially
+    t_eval = np.asarray(t_eval, float)
+    sol = solve_ivp(rhs, (0.0, float(t_eval[-1])), [0.0, h0], t_eval=t_eval, rtol=1e-11,
+                    atol=1e-13, method="DOP853")
+    return sol.y[0]
+
+
+def pitch_reference(p: MinimalFlyerParameters, t_eval) -> np.ndarray:
+    """Pitch angle θ(t) by direct integration of the Lagrangian of Bergou et al. 2015,
+    Eqn 7 (V dropped): θ is cyclic, so p_θ = ∂L/∂θ̇ keeps its initial value (body at rest
+    at t = 0), which gives θ̇ as a function of the prescribed φ_w, θ_r [rad]."""
+    kin = minimal_kinematics(p, "pitch")
+    names = kin.joint_names
+    M = 3.0 * p.wing_inertia / p.span ** 2
+    s, c = p.span, p.chord
+    A, B, C = 2 / 3 * M * s * s, M * (4 * s * s + c * c) / 6, M * c * c / 6
+    Ip = p.pitch_inertia_ratio * p.body_inertia
+
+    def terms(t):
+        q, v, _ = kin.evaluate(np.array([t]))
+        phi, th = q[0, names.index("right_flap")], q[0, names.index("right_protraction")]
+        dphi, dth = v[0, names.index("right_flap")], v[0, names.index("right_protraction")]
+        sr, cr, sp, cp = np.sin(th), np.cos(th), np.sin(phi), np.cos(phi)
+        den = Ip + A * sr * sr + B * cr * cr * sp * sp + C * cr * cr * cp * cp
+        num = A * sr * dphi - B * cr * sp * cp * dth + C * cr * cp * sp * dth
+        return den, num  # p_θ = den θ̇ − num
+
+    p0 = -terms(0.0)[1]
+
+    def rhs(t, y):
+        den, num = terms(t)
+        return [(p0 + num) / den]
+
+    t_eval = np.asarray(t_eval, float)
+    sol = solve_ivp(rhs, (0.0, float(t_eval[-1])), [0.0], t_eval=t_eval, rtol=1e-11,
+                    atol=1e-13, method="DOP853")
+    return sol.y[0]
+
+
+@dataclass
+class ReorientResult:
+    """A reorientation maneuver of a minimal model.
+
+    time [s]; angle: body roll ψ or pitch θ over time [rad]; reference: the same from the
+    direct integration of Eqn 3 or 7 [rad]; per_wingbeat: net change of the angle over
+    each wingbeat [rad]; angular_momentum_drift: max |H − H(0)| about the fixed axis over
+    max |H_wings| (None when aerodynamics act); max_joint_tracking_error_rad
+    """
+
+    params: MinimalFlyerParameters
+    maneuver: str
+    wingbeats: int
+    time: np.ndarray
+    angle: np.ndarray
+    reference: np.ndarray
+    per_wingbeat: np.ndarray
+    angular_momentum_drift: float | None
+    max_joint_tracking_error_rad: float
+    flight: object = None
+    diagram: object = None
+
+    def summary(self) -> dict:
+        deg = np.degrees(self.per_wingbeat).tolist()
+        zeros = [0.0] * len(deg)
+        return {"model": self.params.name, "maneuver": self.maneuver,
+                "wing_inertia_ratio": self.params.wing_inertia_ratio,
+                "drag_coefficient": self.params.drag_coefficient,
+                "wingbeats": self.wingbeats,
+                "roll_deg": deg if self.maneuver == "roll" else zeros,
+                "pitch_deg": deg if self.maneuver == "pitch" else zeros,
+                "angular_momentum_drift": self.angular_momentum_drift,
+                "max_joint_tracking_error_rad": self.max_joint_tracking_error_rad}
+
+
+def simulate(*, model: str = "minimal-bat", maneuver: str = "roll",
+             wing_inertia_ratio: float | None = None, drag_coefficient: float | None = None,
+             wingbeats: int = 3, samples_per_wingbeat: int = 100, accuracy: float = 1e-9,
+             params: MinimalFlyerParameters | None = None) -> ReorientResult:
+    """Simulate a minimal model's roll or pitch maneuver in Drake (Bergou et al. 2015).
+
+    model: "minimal-bat" or "fruit-fly" (Table 1), or ``params``
+    wing_inertia_ratio, drag_coefficient: override I*, C* (C* acts on roll only, Eqn 5)
+    wingbeats: number of wingbeats (>= 1)
+    """
+    from .freeflight import build_free_flight_diagram, momentum_series, simulate_free_flight
+    from .validation import require_int_at_least
+
+    if params is None:
+        if model not in MINIMAL_MODELS:
+            raise ValueError(f"model = {model!r} is not allowed: choose one of "
+                             f"{', '.join(MINIMAL_MODELS)}")
+        params = MINIMAL_MODELS[model]
+    if maneuver not in MANEUVERS:
+        raise ValueError(f"maneuver = {maneuver!r} is not allowed: choose roll or pitch")
+    changes = {}
+    if wing_inertia_ratio is not None:
+        changes["wing_inertia_ratio"] = wing_inertia_ratio
+    if drag_coefficient is not None:
+        changes["drag_coefficient"] = drag_coefficient
+    params = params.with_(**changes)
+    wingbeats = require_int_at_least("wingbeats", wingbeats, 1)
+    samples = require_int_at_least("samples_per_wingbeat", samples_per_wingbeat, 4)
+    source = minimal_kinematics(params, maneuver)
+    drag = maneuver == "roll" and params.drag_coefficient > 0
+    aero = (lambda b, plant: b.AddSystem(RollDragTorque(plant, params))) if drag else None
+    T = 1.0 / params.wingbeat_frequency
+    fd = build_free_flight_diagram(
+        add_minimal_model(params, maneuver), source,
+        aerodynamics=aero, gravity=False, log_period=T / samples, momentum_point=np.zeros(3))
+    flight = simulate_free_flight(fd, wingbeats * T, accuracy=accuracy)
+    angle = flight.position(maneuver)
+    ref = (roll_reference if maneuver == "roll" else pitch_reference)(params, flight.time)
+    idx = np.searchsorted(flight.time, np.arange(wingbeats + 1) * T - 1e-9 * T)
+    per_beat = np.diff(angle[np.minimum(idx, angle.size - 1)])
+    axis = 0 if maneuver == "roll" else 1
+    drift = None
+    if not drag:
+        H = flight.momentum[:, axis]
+        wings = [fd.plant.get_body(i) for i in fd.plant.GetBodyIndices(
+            fd.plant.GetModelInstanceByName(f"{params.name}-{maneuver}"))
+            if fd.plant.get_body(i).name() != "body"]
+        Hw = momentum_series(fd, flight, wings, np.zeros(3))[:, axis]
+        drift = float(np.max(np.abs(H - H[0])) / np.max(np.abs(Hw)))
+    return ReorientResult(params=params, maneuver=maneuver, wingbeats=wingbeats,
+                          time=flight.time, angle=angle, reference=ref, per_wingbeat=per_beat,
+                          angular_momentum_drift=drift,
+                          max_joint_tracking_error_rad=flight.max_tracking_error,
+                          flight=flight, diagram=fd)
