@@ -47,8 +47,14 @@ def models_directory() -> Path:
     raise FileNotFoundError("the bundled model folder (sdf/) was not found; reinstall flight-systems")
 
 
-def available_models() -> list[str]:
-    return sorted(p.parent.name for p in models_directory().glob("*/parameters.toml"))
+def available_models(kind: str = "flapper") -> list[str]:
+    """Bundled models of a kind ("flapper": hovering flappers; "articulated_bat")."""
+    import tomllib
+    out = []
+    for p in models_directory().glob("*/parameters.toml"):
+        if tomllib.loads(p.read_text()).get("model", {}).get("kind", "flapper") == kind:
+            out.append(p.parent.name)
+    return sorted(out)
 
 
 def model_parameters_path(model: str | Path) -> Path:
