@@ -202,7 +202,7 @@ class TabulatedKinematics(KinematicsSource):
                              f"(t = {t[bad[0]]!r} then {t[bad[0] + 1]!r})")
         self._t = t
         self._names = tuple(positions)
-        self._splines = []
+        cols = []
         for name in self._names:
             y = np.asarray(positions[name], dtype=float)
             if y.shape != t.shape:
@@ -210,7 +210,11 @@ class TabulatedKinematics(KinematicsSource):
             if not np.all(np.isfinite(y)):
                 raise ValueError(f"joint {name!r} has a NaN or infinite value at sample "
                                  f"{int(np.nonzero(~np.isfinite(y))[0][0])}")
-            self._splines.append(CubicSpline(t, y, bc_type="clamped"))
+            cols.append(y)
+        # one spline over all joints at once (vectorised evaluation)
+        self._spline = CubicSpline(t, np.stack(cols, axis=-1), bc_type="clamped", axis=0)
+        self._d1 = self._spline.derivative(1)
+        self._d2 = self._spline.derivative(2)
 
     @property
     def joint_names(self):
@@ -224,10 +228,8 @@ class TabulatedKinematics(KinematicsSource):
         t = np.atleast_1d(np.asarray(t, dtype=float))
         inside = (t >= self._t[0]) & (t <= self._t[-1])
         tc = np.clip(t, self._t[0], self._t[-1])
-        q = np.stack([s(tc) for s in self._splines], axis=-1)
-        v = np.stack([s(tc, 1) for s in self._splines], axis=-1) * inside[:, None]
-        a = np.stack([s(tc, 2) for s in self._splines], axis=-1) * inside[:, None]
-        return q, v, a
+        return (self._spline(tc), self._d1(tc) * inside[:, None],
+                self._d2(tc) * inside[:, None])
 
 
 @dataclass(frozen=True)

@@ -76,7 +76,8 @@ class MinimalFlyerParameters:
         require_nonnegative("drag_coefficient", self.drag_coefficient)
         require_positive("span", self.span, "m")
         require_positive("chord", self.chord, "m")
-        require_positive("pitch_inertia_ratio", self.pitch_inertia_ratio)
+        # the body's inertia is (I_b, I_p, I_p): physical (triangle inequality) for I_p >= I_b/2
+        require_range("pitch_inertia_ratio", self.pitch_inertia_ratio, 0.5, 1e6)
         require_range("flap_amplitude", self.flap_amplitude, 0.0, np.pi / 2, low_open=True,
                       unit="rad")
         require_range("sweep_amplitude", self.sweep_amplitude, 0.0, np.pi / 2, unit="rad")
@@ -159,7 +160,7 @@ def minimal_sdf(p: MinimalFlyerParameters, maneuver: str) -> str:
                               f"{side}_wing_mass", (0, sign, 0)))
     else:
         Ip = p.pitch_inertia_ratio * Ib
-        out.append(f'<link name="body">{_inertial(1.0, Ib, Ip, Ib)}{_box("torso", (s, c / 2, c / 2))}</link>')
+        out.append(f'<link name="body">{_inertial(1.0, Ib, Ip, Ip)}{_box("torso", (s, c / 2, c / 2))}</link>')
         out.append(_joint("pitch", "revolute", "world", "body", (0, 1, 0)))
         M = 3.0 * Iw / s ** 2
         for side, sign in (("right", -1.0), ("left", 1.0)):

@@ -41,7 +41,7 @@ def test_committed_sdf_is_generated_from_parameters(name):
         f"run python sdf/{name}/generate_sdf.py"
 
 
-@pytest.mark.parametrize("name", MODELS)
+@pytest.mark.parametrize("name", MODELS + available_models("articulated_bat"))
 def test_every_parameter_cites_a_source(name):
     import tomllib
     raw = tomllib.loads((models_directory() / name / "parameters.toml").read_text())
@@ -85,3 +85,28 @@ def test_sdf_lacking_a_wing_joint_is_named(model_copy):
     plant = MultibodyPlant(0.0)
     with pytest.raises(ValueError, match="left_pitch"):
         add_flapper(plant, broken)
+
+
+BATS = available_models("articulated_bat")
+
+
+def test_articulated_bat_is_bundled():
+    assert BATS == ["carollia_perspicillata"]
+
+
+@pytest.mark.parametrize("name", BATS)
+def test_articulated_model_smoke_and_generated(name, caplog, capfd):
+    from flight_systems import articulated
+    assert (models_directory() / name / f"{name}.sdf").read_text() == articulated.bat_sdf()
+    with caplog.at_level(logging.WARNING):
+        plant = MultibodyPlant(0.0)
+        inst = articulated.add_bat(plant)
+        plant.Finalize()
+        assert articulated.check_floating(plant, inst) == "torso"
+        assert plant.num_velocities() == 52
+        r = articulated.simulate(wingbeats=1, samples_per_wingbeat=10, accuracy=1e-7)
+    assert np.all(np.isfinite(r.flight.q)) and np.all(np.isfinite(r.flight.v))
+    assert not [rec for rec in caplog.records if rec.levelno >= logging.WARNING]
+    assert "warning" not in capfd.readouterr().err.lower()
+    for parameter_file_entry in read_parameter_file(models_directory() / name / "parameters.toml"):
+        assert parameter_file_entry

@@ -1,0 +1,199 @@
+"""Free flight with prescribed joints: the minimal bat and fly, and the 52-DOF bat
+(Bergou et al. 2015)."""
+
+import json
+import os
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+
+from flight_systems import articulated, reorient
+from flight_systems.cli import main
+from flight_systems.freeflight import build_free_flight_diagram, simulate_free_flight
+from flight_systems.kinematics import FourierSeries, JointSchedules
+
+
+@pytest.fixture(scope="module")
+def bat_roll():
+    return reorient.simulate(model="minimal-bat", maneuver="roll", wingbeats=3)
+
+
+@pytest.fixture(scope="module")
+def bat_roll_inertial():
+    return reorient.simulate(model="minimal-bat", maneuver="roll", drag_coefficient=0.0,
+                             wingbeats=10, accuracy=1e-10)
+
+
+def test_roll_matches_direct_integration_of_eqn3(bat_roll, bat_roll_inertial):
+    for r in (bat_roll, bat_roll_inertial):
+        assert np.max(np.abs(r.angle - r.reference)) < 1e-6
+
+
+def test_roll_about_40_degrees_per_wingbeat_and_inertial(bat_roll, bat_roll_inertial):
+    per = np.degrees(bat_roll.per_wingbeat)
+    assert np.all(np.abs(per - 40.0) < 5.0)  # paper: ~40 deg per wingbeat (Fig 4)
+    inertial = np.degrees(bat_roll_inertial.per_wingbeat[:3])
+    assert np.all(np.abs(per - inertial) < 1.0)  # nearly the same without aerodynamics
+
+
+def test_less_roll_with_lighter_wings_and_negligible_for_the_fly(bat_roll_inertial):
+    lighter = reorient.simulate(model="minimal-bat", wing_inertia_ratio=2.0,
+                                drag_coefficient=0.0, wingbeats=1)
+    fly = reorient.simulate(model="fruit-fly", drag_coefficient=0.0, wingbeats=1)
+    bat = bat_roll_inertial.per_wingbeat[0]
+    assert 0 < lighter.per_wingbeat[0] < 0.9 * bat
+    assert abs(fly.per_wingbeat[0]) < 0.05 * bat
+    assert np.max(np.abs(fly.angle - fly.reference)) < 1e-8
+
+
+def test_angular_momentum_conserved_over_10_wingbeats(bat_roll_inertial):
+    assert bat_roll_inertial.wingbeats == 10
+    assert bat_roll_inertial.angular_momentum_drift <= 1e-6
+    assert bat_roll_inertial.max_joint_tracking_error_rad <= 1e-6
+
+
+def test_pitch_matches_the_lagrangian_of_eqn7():
+    r = reorient.simulate(maneuver="pitch", wingbeats=2)
+    assert np.max(np.abs(r.angle - r.reference)) < 1e-5
+    assert r.angular_momentum_drift <= 1e-6
+    # I_p is not in Table 1: the paper's ~60 deg per wingbeat corresponds to I_p ~ 4.2 I_b
+    t = np.linspace(0, 1, 201)
+    p60 = reorient.MINIMAL_BAT.with_(pitch_inertia_ratio=4.2)
+    assert np.degrees(reorient.pitch_reference(p60, t)[-1]) == pytest.approx(60, abs=3)
+
+
+def test_driver_torque_equals_closed_form():
+    """Symmetric flapping with fixed extension: the body stays still and each flap joint
+    needs τ = I φ̈ = −(1 + ε) I_w A ω² cos ωt."""
+    p = reorient.MINIMAL_BAT.with_(drag_coefficient=0.0)
+    A, f, s = p.flap_amplitude, p.wingbeat_frequency, p.span
+    flap = FourierSeries(f, 0.0, cosine=(A,))
+    src = JointSchedules({"right_flap": flap, "left_flap": flap,
+                          "right_extension": FourierSeries(f, s),
+                          "left_extension": FourierSeries(f, s)})
+    fd = build_free_flight_diagram(reorient.add_minimal_model(p, "roll"), src, gravity=False,
+                                   log_period=0.01)
+    r = simulate_free_flight(fd, 1.0)
+    w = 2 * np.pi * f
+    expected = -(1 + p.residual_wing_inertia) * p.wing_inertia * A * w * w * np.cos(w * r.time)
+    k = r.joint_names.index("right_flap")
+    assert np.max(np.abs(r.torque[:, k] - expected)) < 1e-6 * np.max(np.abs(expected))
+    assert np.max(np.abs(r.position("roll"))) < 1e-9
+
+
+@pytest.fixture(scope="module")
+def landing():
+    return articulated.simulate(wingbeats=10, samples_per_wingbeat=20)
+
+
+def test_articulated_bat_conserves_momentum_and_falls_ballistically(landing):
+    assert landing.angular_momentum_drift <= 1e-6
+    assert landing.ballistic_error <= 1e-6
+    assert landing.flight.max_tracking_error <= 1e-6
+    assert landing.flight.q.shape[1] == 53 and landing.flight.v.shape[1] == 52
+
+
+def test_articulated_bat_reorients(landing):
+    # the folding wing rolls the body, the sweeping wings pitch it
+    total = np.degrees(np.abs(landing.euler[-1] - landing.euler[0]))
+    assert max(total[0], total[1]) > 20
+
+
+def test_csv_kinematics_round_trip(tmp_path):
+    src = articulated.landing_maneuver()
+    t = np.linspace(0, 0.125, 101)
+    path = tmp_path / "landing.csv"
+    articulated.write_kinematics_csv(src, t, path)
+    table = articulated.load_kinematics_csv(path, articulated.joint_names())
+    q, _, _ = table.evaluate(t[1:-1:7])
+    q0, _, _ = src.evaluate(t[1:-1:7])
+    assert np.max(np.abs(q - q0)) < 1e-6
+    res = articulated.simulate(kinematics=table)
+    ref = articulated.simulate(wingbeats=1)
+    assert np.max(np.abs(res.euler[-1] - ref.euler[-1])) < 1e-3
+
+
+def _csv(tmp_path, header, rows):
+    path = tmp_path / "k.csv"
+    path.write_text("\n".join([",".join(header)] + [",".join(r) for r in rows]) + "\n")
+    return path
+
+
+@pytest.mark.parametrize("mutate, needle", [
+    (lambda h, r: (h[:-1], [x[:-1] for x in r]), "missing joint column"),
+    (lambda h, r: (h + ["left_wingtip"], [x + ["0"] for x in r]), "unknown joint column 'left_wingtip'"),
+    (lambda h, r: (h, r[:2] + [[r[2][0], "nan"] + r[2][2:]] + r[3:]), "line 4, column"),
+    (lambda h, r: (h, r[:3] + [["0.0"] + r[3][1:]] + r[4:]), "line 5: time"),
+])
+def test_bad_kinematics_csv(tmp_path, mutate, needle):
+    names = list(articulated.joint_names())
+    header = ["time"] + names
+    rows = [[str(0.01 * k)] + ["0.0"] * len(names) for k in range(6)]
+    h, r = mutate(header, rows)
+    with pytest.raises(ValueError, match=needle.replace("(", r"\(")):
+        articulated.load_kinematics_csv(_csv(tmp_path, h, r), names)
+
+
+def test_model_without_floating_body_is_refused():
+    from pydrake.multibody.plant import MultibodyPlant
+    plant = MultibodyPlant(0.0)
+    (inst,) = reorient.add_minimal_model(reorient.MINIMAL_BAT, "roll")(plant) or (None,)
+    plant.Finalize()
+    inst = plant.GetModelInstanceByName("minimal-bat-roll")
+    with pytest.raises(ValueError, match="no floating body"):
+        articulated.check_floating(plant, inst)
+
+
+def test_reorient_cli_json(capsys):
+    assert main(["reorient", "--wingbeats", "1", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert {"model", "maneuver", "wing_inertia_ratio", "drag_coefficient", "wingbeats",
+            "roll_deg", "pitch_deg", "angular_momentum_drift",
+            "max_joint_tracking_error_rad"} <= set(d)
+    assert d["angular_momentum_drift"] is None  # C* = 1: aerodynamics act
+    assert main(["reorient", "--model", "articulated-bat", "--maneuver", "landing",
+                 "--wingbeats", "1", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert len(d["euler_angles_deg"]) == len(d["com_path_m"]) == len(d["time_s"])
+    for args in (["--wingbeats", "0"], ["--model", "articulated-bat", "--maneuver", "roll"],
+                 ["--model", "articulated-bat", "--kinematics", "/nonexistent.csv"]):
+        assert main(["reorient", *args]) == 2
+        err = capsys.readouterr().err
+        assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+
+
+def _screenshot(html_path, png_path):
+    chromium = shutil.which("chromium") or shutil.which("chromium-browser")
+    subprocess.run([chromium, "--headless", "--no-sandbox", "--use-gl=swiftshader",
+                    "--enable-unsafe-swiftshader", "--disable-quic", "--no-first-run",
+                    "--disable-background-networking", "--disable-component-update",
+                    "--disable-sync", f"--user-data-dir={png_path.parent / 'chrome'}",
+                    "--window-size=640,480", "--virtual-time-budget=8000",
+                    f"--screenshot={png_path}", html_path.resolve().as_uri()],
+                   check=True, capture_output=True, timeout=120)
+    import matplotlib.image
+    return matplotlib.image.imread(png_path)[..., :3]
+
+
+def test_html_animation_renders_the_model_in_chromium(tmp_path, capsys):
+    if not (shutil.which("chromium") or shutil.which("chromium-browser")):
+        if os.environ.get("CI"):
+            pytest.fail("chromium is not installed; .ci/run installs it")
+        pytest.skip("chromium not installed (CI installs it)")
+    from flight_systems.visualize import animation_html
+    html = tmp_path / "roll.html"
+    assert main(["reorient", "--wingbeats", "1", "--html", str(html)]) == 0
+    capsys.readouterr()
+    assert html.stat().st_size > 100_000 and "<html" in html.read_text()[:500].lower()
+    empty = tmp_path / "empty.html"
+    r = reorient.simulate(wingbeats=1, samples_per_wingbeat=10)
+    empty.write_text(animation_html(reorient.add_minimal_model(r.params, "roll"), r.time,
+                                    r.flight.q, show_model=False))
+    shot = _screenshot(html, tmp_path / "roll.png")
+    blank = _screenshot(empty, tmp_path / "empty.png")
+    assert shot.std() > 0.01  # not a blank page
+    changed = np.abs(shot - blank).max(axis=-1) > 0.1
+    assert changed.mean() > 0.002  # the model covers part of the view
+    assert main(["reorient", "--wingbeats", "1", "--html", str(html)]) == 2  # no overwrite
