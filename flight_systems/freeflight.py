@@ -160,17 +160,19 @@ def simulate_free_flight(fd: FreeFlightDiagram, duration: float, *, accuracy: fl
     sim.get_mutable_integrator().set_target_accuracy(accuracy)
     sim.Initialize()
     sim.AdvanceTo(duration)
+    # copy out of the logs: their storage belongs to the simulator's context
     logs = {k: lg.FindLog(ctx) for k, lg in fd.loggers.items()}
+    data = {k: np.array(log.data().T) for k, log in logs.items()}
     plant = fd.plant
     nq = plant.num_positions()
-    state = logs["state"].data().T
+    state = data["state"]
     source = fd.kinematics.source
     q_idx = [plant.GetJointByName(n).position_start() for n in source.joint_names]
     return FreeFlightResult(
-        time=logs["state"].sample_times(), q=state[:, :nq], v=state[:, nq:],
-        joint_names=source.joint_names, q_desired=logs["q_desired"].data().T,
-        q_joints=state[:, q_idx], torque=logs["torque"].data().T,
-        momentum=logs["momentum"].data().T, center_of_mass=logs["com"].data().T,
+        time=np.array(logs["state"].sample_times()), q=state[:, :nq], v=state[:, nq:],
+        joint_names=source.joint_names, q_desired=data["q_desired"],
+        q_joints=state[:, q_idx], torque=data["torque"],
+        momentum=data["momentum"], center_of_mass=data["com"],
         position_names=tuple(plant.GetPositionNames(False, False)))
 
 

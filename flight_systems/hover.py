@@ -567,8 +567,9 @@ def simulate_hover(params: FlapperParameters, *, samples: int = 1000, vertical_f
     T = 1.0 / params.kinematics.wingbeat_frequency
     sim.AdvanceTo(T * (1.0 - 0.5 / samples))
     logs = {k: lg.FindLog(ctx) for k, lg in hd.loggers.items()}
-    t = logs["torque"].sample_times()[:samples]
-    series = {k: log.data()[:, :samples].T for k, log in logs.items()}
+    t = np.array(logs["torque"].sample_times()[:samples])
+    series = {k: np.array(log.data()[:, :samples].T) for k, log in logs.items()}  # copy:
+    # the log storage may move when the simulation appends the next sample
     result = _result_from_series(hd, params, t, series, elements_per_wing)
     # Energy over exactly one wingbeat, from the integrated work and the plant's energy.
     sim.AdvanceTo(T)

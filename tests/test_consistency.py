@@ -123,3 +123,11 @@ def test_twist_and_deviation_change_results_but_keep_balance(params):
     assert _rel(d.total_power, b.total_power) < 1e-7
     base = analyze_hover(params, samples=SAMPLES)
     assert abs(b.summary()["weight_support"] - base.summary()["weight_support"]) > 1e-3
+
+
+def test_simulated_logs_at_full_resolution_match(params):
+    """1000 samples per wingbeat (the logs grow and move in memory while simulating)."""
+    sim = simulate_hover(params, samples=1000, elements_per_wing=10)
+    ref = analyze_hover(params, samples=1000, elements_per_wing=10)
+    assert _rel(sim.torque, ref.torque) < 1e-4
+    assert _rel(sim.aero_power["profile"], ref.aero_power["profile"]) < 1e-4
