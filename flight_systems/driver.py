@@ -102,6 +102,8 @@ class PrescribedMotionDriver(LeafSystem):
         self._q_idx, self._v_idx = _joint_indices(plant, joint_names)
         nv = plant.num_velocities()
         self._free = np.array(sorted(set(range(nv)) - set(self._v_idx.tolist())), dtype=int)
+        self._ff = np.ix_(self._free, self._free)
+        self._fp = np.ix_(self._free, self._v_idx)
         self._momentum_point = None if momentum_point is None else np.asarray(momentum_point, float)
         self._kp = tracking_frequency ** 2
         self._kd = 2.0 * tracking_frequency
@@ -124,7 +126,7 @@ class PrescribedMotionDriver(LeafSystem):
             "joint_torques", n, lambda c, o: o.SetFromVector(self._eval(c)["tau"]), dep)
         self._parts_out = self.DeclareVectorOutputPort(
             "joint_torque_components", len(TORQUE_PARTS) * n,
-            lambda c, o: o.SetFromVector(self._eval(c)["parts"]), dep)
+            lambda c, o: o.SetFromVector(self._parts(c)), dep)
         self._power_out = self.DeclareVectorOutputPort(
             "joint_powers", n, lambda c, o: o.SetFromVector(self._eval(c)["power"]), dep)
         self._velocity_out = self.DeclareVectorOutputPort(
@@ -150,10 +152,12 @@ class PrescribedMotionDriver(LeafSystem):
         return self._cache.Eval(context)
 
     def _solve(self, context, value):
+        """The hot path (every derivative evaluation): v̇ and τ_p with two inverse-dynamics
+        calls; the torque's parts are computed only when asked for (:meth:`_parts`)."""
         plant, ctx = self._plant, self._ctx
         x = self._state_in.Eval(context)
         plant.SetPositionsAndVelocities(ctx, x)
-        nq = plant.num_positions()
+        nq, nv = plant.num_positions(), plant.num_velocities()
         q, v = x[:nq], x[nq:]
         n = len(self._names)
         xd = self._desired_state_in.Eval(context)
@@ -163,34 +167,39 @@ class PrescribedMotionDriver(LeafSystem):
         spatial = self._forces_in.Eval(context) if self._forces_in.HasValue(context) else []
         tau_ext = external_generalized_forces(plant, ctx, spatial)
         tau_other = (np.array(self._generalized_in.Eval(context))
-                     if self._generalized_in.HasValue(context) else np.zeros(plant.num_velocities()))
-        # Force elements (gravity, plant springs and dampers) as generalized forces:
-        # τ_fe = ID(v̇=0, no forces) − ID(v̇=0, force elements).
-        elements = MultibodyForces(plant)
-        plant.CalcForceElementsContribution(ctx, elements)
-        zero = np.zeros(plant.num_velocities())
-        none = MultibodyForces(plant)
-        tau_g = (plant.CalcInverseDynamics(ctx, zero, none)
-                 - plant.CalcInverseDynamics(ctx, zero, elements))
+                     if self._generalized_in.HasValue(context) else np.zeros(nv))
+        # gravity and other force elements enter as body forces; the rest as generalized
         applied = MultibodyForces(plant)
-        applied.mutable_generalized_forces()[:] = tau_g + tau_ext + tau_other
-        nv = plant.num_velocities()
+        plant.CalcForceElementsContribution(ctx, applied)
+        applied.mutable_generalized_forces()[:] += tau_ext + tau_other
         vdot = np.zeros(nv)
         vdot[self._v_idx] = vdot_p
         if self._free.size:
             bias = plant.CalcInverseDynamics(ctx, np.zeros(nv), applied)
             M = plant.CalcMassMatrix(ctx)
-            f, p = self._free, self._v_idx
-            vdot[f] = np.linalg.solve(M[np.ix_(f, f)], -bias[f] - M[np.ix_(f, p)] @ vdot_p)
-        inertial_full = plant.CalcInverseDynamics(ctx, vdot, none)
-        tau_full_all = inertial_full - tau_g - tau_ext - tau_other
-        tau = tau_full_all[self._v_idx]
+            vdot[self._free] = np.linalg.solve(M[self._ff], -bias[self._free] - M[self._fp] @ vdot_p)
+        tau = plant.CalcInverseDynamics(ctx, vdot, applied)[self._v_idx]
         tau_full = np.zeros(nv)
         tau_full[self._v_idx] = tau
-        parts = np.concatenate([inertial_full[self._v_idx], -tau_g[self._v_idx],
-                                -tau_ext[self._v_idx], -tau_other[self._v_idx]])
-        value.set_value({"tau": tau, "tau_full": tau_full, "parts": parts, "vdot": vdot,
+        value.set_value({"tau": tau, "tau_full": tau_full, "vdot": vdot, "x": np.array(x),
+                         "tau_ext": tau_ext, "tau_other": tau_other,
                          "power": tau * v[self._v_idx], "v": v[self._v_idx].copy()})
+
+    def _parts(self, context):
+        """[inertial; gravity; aerodynamic; applied] parts of τ_p (see class docstring)."""
+        sol = self._eval(context)
+        plant, ctx = self._plant, self._ctx
+        plant.SetPositionsAndVelocities(ctx, sol["x"])
+        none = MultibodyForces(plant)
+        elements = MultibodyForces(plant)
+        plant.CalcForceElementsContribution(ctx, elements)
+        zero = np.zeros(plant.num_velocities())
+        # τ_fe = ID(v̇=0, no forces) − ID(v̇=0, force elements)
+        tau_g = (plant.CalcInverseDynamics(ctx, zero, none)
+                 - plant.CalcInverseDynamics(ctx, zero, elements))
+        inertial = plant.CalcInverseDynamics(ctx, sol["vdot"], none)
+        p = self._v_idx
+        return np.concatenate([inertial[p], -tau_g[p], -sol["tau_ext"][p], -sol["tau_other"][p]])
 
     def get_plant_state_input_port(self):
         return self._state_in
