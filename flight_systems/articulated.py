@@ -381,7 +381,7 @@ class BatFlightResult:
 
 def simulate(*, kinematics: KinematicsSource | None = None, wingbeats: int = 3,
              duration: float | None = None, samples_per_wingbeat: int = 50,
-             accuracy: float = 1e-9, sdf_path=None) -> BatFlightResult:
+             accuracy: float = 1e-8, sdf_path=None) -> BatFlightResult:
     """Simulate the articulated bat with every joint prescribed and no aerodynamics.
 
     kinematics: None for the built-in landing maneuver, or any source for all 46 joints

@@ -350,13 +350,15 @@ class ReorientResult:
 
 def simulate(*, model: str = "minimal-bat", maneuver: str = "roll",
              wing_inertia_ratio: float | None = None, drag_coefficient: float | None = None,
-             wingbeats: int = 3, samples_per_wingbeat: int = 100, accuracy: float = 1e-9,
+             wingbeats: int = 3, samples_per_wingbeat: int = 100, accuracy: float | None = None,
              params: MinimalFlyerParameters | None = None) -> ReorientResult:
     """Simulate a minimal model's roll or pitch maneuver in Drake (Bergou et al. 2015).
 
     model: "minimal-bat" or "fruit-fly" (Table 1), or ``params``
     wing_inertia_ratio, drag_coefficient: override I*, C* (C* acts on roll only, Eqn 5)
     wingbeats: number of wingbeats (>= 1)
+    accuracy: integrator target accuracy; default 1e-8 for roll, 1e-10 for pitch (whose
+        momentum drifts more per step), both keeping the drift below 1e-6
     """
     from .freeflight import build_free_flight_diagram, momentum_series, simulate_free_flight
     from .validation import require_int_at_least
@@ -383,6 +385,8 @@ def simulate(*, model: str = "minimal-bat", maneuver: str = "roll",
     fd = build_free_flight_diagram(
         add_minimal_model(params, maneuver), source,
         aerodynamics=aero, gravity=False, log_period=T / samples, momentum_point=np.zeros(3))
+    if accuracy is None:
+        accuracy = 1e-8 if maneuver == "roll" else 1e-10
     flight = simulate_free_flight(fd, wingbeats * T, accuracy=accuracy)
     angle = flight.position(maneuver)
     ref = (roll_reference if maneuver == "roll" else pitch_reference)(params, flight.time)

@@ -23,7 +23,7 @@ def bat_roll():
 @pytest.fixture(scope="module")
 def bat_roll_inertial():
     return reorient.simulate(model="minimal-bat", maneuver="roll", drag_coefficient=0.0,
-                             wingbeats=10, accuracy=1e-10)
+                             wingbeats=10)
 
 
 def test_roll_matches_direct_integration_of_eqn3(bat_roll, bat_roll_inertial):
