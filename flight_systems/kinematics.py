@@ -167,6 +167,18 @@ class JointSchedules(KinematicsSource):
             raise ValueError("schedules = {} is not allowed: give at least one joint")
         self._schedules = dict(schedules)
         self._period = period
+        self._fourier = None
+        vals = list(self._schedules.values())
+        if all(isinstance(v, FourierSeries) for v in vals) and len({v.frequency for v in vals}) == 1:
+            # all harmonic at one frequency: evaluate every joint in one array operation
+            K = max(max(len(v.cosine), len(v.sine)) for v in vals) or 1
+            a = np.zeros((len(vals), K))
+            b = np.zeros((len(vals), K))
+            for i, v in enumerate(vals):
+                a[i, :len(v.cosine)] = v.cosine
+                b[i, :len(v.sine)] = v.sine
+            w = 2 * np.pi * vals[0].frequency * np.arange(1, K + 1)
+            self._fourier = (np.array([v.offset for v in vals]), a, b, w)
 
     @property
     def joint_names(self):
@@ -178,6 +190,14 @@ class JointSchedules(KinematicsSource):
 
     def evaluate(self, t):
         t = np.atleast_1d(np.asarray(t, dtype=float))
+        if self._fourier is not None:
+            offset, a, b, w = self._fourier
+            wt = t[:, None] * w                       # (n, K)
+            c, s = np.cos(wt), np.sin(wt)
+            q = offset + c @ a.T + s @ b.T
+            v = (s * -w) @ a.T + (c * w) @ b.T
+            acc = (c * -w * w) @ a.T + (s * -w * w) @ b.T
+            return q, v, acc
         cols = [s.evaluate(t) for s in self._schedules.values()]
         return tuple(np.stack([c[k] for c in cols], axis=-1) for k in range(3))
 

@@ -197,3 +197,14 @@ def test_html_animation_renders_the_model_in_chromium(tmp_path, capsys):
     changed = np.abs(shot - blank).max(axis=-1) > 0.1
     assert changed.mean() > 0.002  # the model covers part of the view
     assert main(["reorient", "--wingbeats", "1", "--html", str(html)]) == 2  # no overwrite
+
+
+def test_vectorised_joint_schedules_equal_each_schedule():
+    p = reorient.MINIMAL_BAT
+    for man in ("roll", "pitch"):
+        src = reorient.minimal_kinematics(p, man)
+        t = np.linspace(0, 2, 37)
+        q, v, a = src.evaluate(t)
+        for j, sched in enumerate(src._schedules.values()):
+            for k, ref in enumerate(sched.evaluate(t)):
+                np.testing.assert_allclose((q, v, a)[k][:, j], ref, rtol=1e-12, atol=1e-12)
