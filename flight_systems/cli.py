@@ -242,17 +242,9 @@ def plot_hover(result, path: Path):
 
 
 def _check_plot_path(args):
-    """Refuse a --plot target that is not .png, sits in a missing folder, or would
-    replace a file without --overwrite (before any computing)."""
-    if not args.plot:
-        return
-    path = Path(args.plot)
-    if path.suffix.lower() != ".png":
-        raise ValueError(f"--plot {args.plot!r} is not allowed: the file must end in .png")
-    if path.exists() and not args.overwrite:
-        raise ValueError(f"--plot {args.plot!r} exists; pass --overwrite to replace it")
-    if not path.parent.resolve().is_dir():
-        raise FileNotFoundError(f"--plot {args.plot!r}: folder {str(path.parent)!r} does not exist")
+    """Refuse a --plot target before any computing (see :func:`_check_new_file`)."""
+    if args.plot:
+        _check_new_file("--plot", args.plot, ".png", args.overwrite)
 
 
 def _add_output_options(p):
