@@ -245,7 +245,8 @@ class EnvelopedHarmonics(KinematicsSource):
         self._f = freqs.pop()
         for key in ("offset", "constant", "cosine", "sine", "start", "ramp"):
             setattr(self, "_" + key, np.array([getattr(v, key) for v in vals], float))
-        self._ramp_safe = np.where(self._ramp > 0, self._ramp, 1.0)
+        self._ramped = np.nonzero(self._ramp > 0)[0]
+        self._end = float(np.max(self._start + self._ramp)) if self._ramped.size else -np.inf
 
     @property
     def joint_names(self):
@@ -255,15 +256,26 @@ class EnvelopedHarmonics(KinematicsSource):
         t = np.atleast_1d(np.asarray(t, float))[:, None]
         w = 2 * np.pi * self._f
         c, s = np.cos(w * t), np.sin(w * t)
-        g = self._constant + self._cosine * c + self._sine * s
-        dg = w * (-self._cosine * s + self._sine * c)
-        ddg = -w * w * (self._cosine * c + self._sine * s)
-        x = np.clip((t - self._start) / self._ramp_safe, 0.0, 1.0)
-        has = self._ramp > 0
-        E = np.where(has, x ** 3 * (10 - 15 * x + 6 * x * x), 1.0)
-        dE = np.where(has, 30 * x ** 2 * (1 - x) ** 2 / self._ramp_safe, 0.0)
-        ddE = np.where(has, 60 * x * (1 - x) * (1 - 2 * x) / self._ramp_safe ** 2, 0.0)
-        return self._offset + E * g, dE * g + E * dg, ddE * g + 2 * dE * dg + E * ddg
+        cc = self._cosine * c
+        ss = self._sine * s
+        g = self._constant + cc + ss
+        dg = w * (self._sine * c - self._cosine * s)
+        ddg = -w * w * (cc + ss)
+        if np.all(t >= self._end):  # every ramp finished: E = 1
+            return self._offset + g, dg, ddg
+        # only the ramped joints need the product rule
+        r = self._ramped
+        ramp = self._ramp[r]
+        x = np.clip((t - self._start[r]) / ramp, 0.0, 1.0)
+        x2 = x * x
+        E = x2 * x * (10 - 15 * x + 6 * x2)
+        dE = 30 * x2 * (1 - x) ** 2 / ramp
+        ddE = 60 * x * (1 - x) * (1 - 2 * x) / ramp ** 2
+        gr, dgr, ddgr = g[:, r], dg[:, r], ddg[:, r]
+        g[:, r] = E * gr
+        dg[:, r] = dE * gr + E * dgr
+        ddg[:, r] = ddE * gr + 2 * dE * dgr + E * ddgr
+        return self._offset + g, dg, ddg
 
 
 def landing_maneuver(p: dict | None = None) -> EnvelopedHarmonics:
@@ -381,15 +393,18 @@ class BatFlightResult:
 
 def simulate(*, kinematics: KinematicsSource | None = None, wingbeats: int = 3,
              duration: float | None = None, samples_per_wingbeat: int = 50,
-             accuracy: float = 1e-8, sdf_path=None) -> BatFlightResult:
+             accuracy: float = 1e-8, sdf_path=None, method: str = "diagram") -> BatFlightResult:
     """Simulate the articulated bat with every joint prescribed and no aerodynamics.
 
     kinematics: None for the built-in landing maneuver, or any source for all 46 joints
     duration: simulated time [s]; default ``wingbeats`` of the maneuver, or the table's
+    method: "diagram" (Drake Simulator with the prescribed-motion driver) or "reduced"
+        (free coordinates alone, :func:`~flight_systems.freeflight.integrate_free_coordinates`)
     """
     from pydrake.math import RollPitchYaw, RotationMatrix
 
-    from .freeflight import build_free_flight_diagram, momentum_series, simulate_free_flight
+    from .freeflight import (build_free_flight_diagram, integrate_free_coordinates,
+                             momentum_series, simulate_free_flight)
 
     p = load_bat_parameters()
     f = p["maneuver"]["wingbeat_frequency"]
@@ -407,7 +422,15 @@ def simulate(*, kinematics: KinematicsSource | None = None, wingbeats: int = 3,
 
     fd = build_free_flight_diagram(add, source, gravity=True, log_period=1.0 / f / samples)
     body = check_floating(fd.plant, holder["instance"])
-    flight = simulate_free_flight(fd, duration, accuracy=accuracy)
+    if method == "reduced":
+        n = int(round(duration * f * samples))
+        flight = integrate_free_coordinates(add, source, duration,
+                                            t_eval=np.linspace(0.0, duration, n + 1),
+                                            rtol=accuracy)
+    elif method == "diagram":
+        flight = simulate_free_flight(fd, duration, accuracy=accuracy)
+    else:
+        raise ValueError(f"method = {method!r} is not allowed: choose diagram or reduced")
     plant = fd.plant
     ctx = plant.CreateDefaultContext()
     torso = plant.GetBodyByName(body)

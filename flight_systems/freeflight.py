@@ -197,3 +197,89 @@ def momentum_series(fd: FreeFlightDiagram, result: FreeFlightResult, bodies, poi
         plant.SetPositionsAndVelocities(ctx, np.concatenate([result.q[k], result.v[k]]))
         out[k] = bodies_momentum(plant, ctx, bodies, point)
     return out
+
+
+def integrate_free_coordinates(add_model, source: KinematicsSource, duration: float, *,
+                               t_eval, gravity: bool = True, rtol: float = 1e-9,
+                               atol: float = 1e-12, momentum_point=None) -> FreeFlightResult:
+    """Second method for free flight (no aerodynamics): integrate only the free coordinates.
+
+    With the prescribed joints' q, q̇, q̈ known at every t, the free coordinates obey the
+    driver's split equations M_ff v̇_f = −b_f − M_fp q̈_p, an ODE in (q_f, v_f) alone. It is
+    integrated by scipy (DOP853) with the plant's mass matrix and inverse dynamics,
+    outside any Diagram: no tracking error and far less Python per step. The joint
+    torques, momentum (about ``momentum_point`` or the centre of mass) and centre of mass
+    are then evaluated at ``t_eval``. Agrees with the Diagram path (a test).
+    """
+    from pydrake.multibody.plant import MultibodyPlant
+    from pydrake.multibody.tree import MultibodyForces
+    from scipy.integrate import solve_ivp
+
+    from .driver import _joint_indices
+
+    plant = MultibodyPlant(0.0)
+    add_model(plant)
+    if not gravity:
+        plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, 0.0])
+    plant.Finalize()
+    ctx = plant.CreateDefaultContext()
+    nq, nv = plant.num_positions(), plant.num_velocities()
+    qp, vp = _joint_indices(plant, source.joint_names)
+    qf = np.array(sorted(set(range(nq)) - set(qp.tolist())), dtype=int)
+    vf = np.array(sorted(set(range(nv)) - set(vp.tolist())), dtype=int)
+    ff, fp = np.ix_(vf, vf), np.ix_(vf, vp)
+    q = plant.GetPositions(ctx).copy()
+    v = np.zeros(nv)
+    forces = MultibodyForces(plant)
+    zero = np.zeros(nv)
+    # gravity is the plant's only force element here: its generalized forces directly
+    only_gravity = plant.num_force_elements() == 1
+
+    def set_state(t, y):
+        qd, vd, ad = source.evaluate(np.array([t]))
+        q[qp], q[qf] = qd[0], y[:qf.size]
+        v[vp], v[vf] = vd[0], y[qf.size:]
+        plant.SetPositions(ctx, q)
+        plant.SetVelocities(ctx, v)
+        if only_gravity:
+            forces.mutable_generalized_forces()[:] = plant.CalcGravityGeneralizedForces(ctx)
+        else:
+            forces.SetZero()
+            plant.CalcForceElementsContribution(ctx, forces)
+        return ad[0]
+
+    def free_accelerations(ad):
+        bias = plant.CalcInverseDynamics(ctx, zero, forces)
+        M = plant.CalcMassMatrix(ctx)
+        return np.linalg.solve(M[ff], -bias[vf] - M[fp] @ ad)
+
+    def rhs(t, y):
+        vdot_f = free_accelerations(set_state(t, y))
+        return np.concatenate([plant.MapVelocityToQDot(ctx, v)[qf], vdot_f])
+
+    q0, _, _ = source.evaluate(np.array([0.0]))
+    q[qp] = q0[0]
+    y0 = np.concatenate([q[qf], np.zeros(vf.size)])
+    t_eval = np.asarray(t_eval, float)
+    sol = solve_ivp(rhs, (0.0, duration), y0, method="DOP853", t_eval=t_eval, rtol=rtol,
+                    atol=atol)
+    if not sol.success:
+        raise RuntimeError(f"free-coordinate integration failed: {sol.message}")
+    n = sol.t.size
+    Q, V = np.empty((n, nq)), np.empty((n, nv))
+    torque, momentum, com = np.empty((n, qp.size)), np.empty((n, 6)), np.empty((n, 3))
+    for k, (t, y) in enumerate(zip(sol.t, sol.y.T)):
+        ad = set_state(t, y)
+        vdot = np.zeros(nv)
+        vdot[vp], vdot[vf] = ad, free_accelerations(ad)
+        torque[k] = plant.CalcInverseDynamics(ctx, vdot, forces)[vp]
+        Q[k], V[k] = q, v
+        com[k] = plant.CalcCenterOfMassPositionInWorld(ctx)
+        point = com[k] if momentum_point is None else np.asarray(momentum_point, float)
+        h = plant.CalcSpatialMomentumInWorldAboutPoint(ctx, point)
+        momentum[k] = np.concatenate([h.rotational(), h.translational()])
+    return FreeFlightResult(time=sol.t, q=Q, v=V, joint_names=source.joint_names,
+                            q_desired=Q[:, qp], q_joints=Q[:, qp], torque=torque,
+                            momentum=momentum, center_of_mass=com,
+                            position_names=tuple(plant.GetPositionNames(False, False)),
+                            extra={"plant": plant, "rhs_evaluations": sol.nfev})

@@ -351,7 +351,8 @@ class ReorientResult:
 def simulate(*, model: str = "minimal-bat", maneuver: str = "roll",
              wing_inertia_ratio: float | None = None, drag_coefficient: float | None = None,
              wingbeats: int = 3, samples_per_wingbeat: int = 100, accuracy: float | None = None,
-             params: MinimalFlyerParameters | None = None) -> ReorientResult:
+             params: MinimalFlyerParameters | None = None,
+             method: str = "diagram") -> ReorientResult:
     """Simulate a minimal model's roll or pitch maneuver in Drake (Bergou et al. 2015).
 
     model: "minimal-bat" or "fruit-fly" (Table 1), or ``params``
@@ -359,8 +360,12 @@ def simulate(*, model: str = "minimal-bat", maneuver: str = "roll",
     wingbeats: number of wingbeats (>= 1)
     accuracy: integrator target accuracy; default 1e-8 for roll, 1e-10 for pitch (whose
         momentum drifts more per step), both keeping the drift below 1e-6
+    method: "diagram" (the Drake Diagram with the prescribed-motion driver, integrated by
+        the Simulator) or "reduced" (the free coordinates alone by scipy,
+        :func:`~flight_systems.freeflight.integrate_free_coordinates`; no aerodynamics)
     """
-    from .freeflight import build_free_flight_diagram, momentum_series, simulate_free_flight
+    from .freeflight import (build_free_flight_diagram, integrate_free_coordinates,
+                             momentum_series, simulate_free_flight)
     from .validation import require_int_at_least
 
     if params is None:
@@ -387,7 +392,18 @@ def simulate(*, model: str = "minimal-bat", maneuver: str = "roll",
         aerodynamics=aero, gravity=False, log_period=T / samples, momentum_point=np.zeros(3))
     if accuracy is None:
         accuracy = 1e-8 if maneuver == "roll" else 1e-10
-    flight = simulate_free_flight(fd, wingbeats * T, accuracy=accuracy)
+    if method == "reduced":
+        if drag:
+            raise ValueError("method = 'reduced' is not allowed with aerodynamics "
+                             f"(drag_coefficient = {params.drag_coefficient!r}); use 'diagram'")
+        flight = integrate_free_coordinates(
+            add_minimal_model(params, maneuver), source, wingbeats * T,
+            t_eval=np.arange(wingbeats * samples + 1) * T / samples, gravity=False,
+            rtol=accuracy * 0.1, momentum_point=np.zeros(3))
+    elif method == "diagram":
+        flight = simulate_free_flight(fd, wingbeats * T, accuracy=accuracy)
+    else:
+        raise ValueError(f"method = {method!r} is not allowed: choose diagram or reduced")
     angle = flight.position(maneuver)
     ref = (roll_reference if maneuver == "roll" else pitch_reference)(params, flight.time)
     idx = np.searchsorted(flight.time, np.arange(wingbeats + 1) * T - 1e-9 * T)

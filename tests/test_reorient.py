@@ -208,3 +208,16 @@ def test_vectorised_joint_schedules_equal_each_schedule():
         for j, sched in enumerate(src._schedules.values()):
             for k, ref in enumerate(sched.evaluate(t)):
                 np.testing.assert_allclose((q, v, a)[k][:, j], ref, rtol=1e-12, atol=1e-12)
+
+
+def test_reduced_method_agrees_with_the_diagram(bat_roll_inertial, landing):
+    """Second method: free coordinates integrated alone (scipy) vs the Drake Diagram."""
+    red = reorient.simulate(model="minimal-bat", maneuver="roll", drag_coefficient=0.0,
+                            wingbeats=10, method="reduced")
+    assert np.max(np.abs(red.angle - bat_roll_inertial.angle)) < 1e-6
+    assert red.angular_momentum_drift <= 1e-6
+    fast = articulated.simulate(wingbeats=10, samples_per_wingbeat=20, method="reduced")
+    assert np.max(np.abs(fast.euler - landing.euler)) < 1e-4  # both integrate to 1e-8
+    assert fast.angular_momentum_drift <= 1e-6 and fast.ballistic_error <= 1e-6
+    with pytest.raises(ValueError, match="reduced"):
+        reorient.simulate(method="reduced")  # C* = 1: aerodynamics need the Diagram
