@@ -420,18 +420,19 @@ def simulate(*, kinematics: KinematicsSource | None = None, wingbeats: int = 3,
     def add(plant):
         holder["instance"] = add_bat(plant, sdf_path)
 
-    fd = build_free_flight_diagram(add, source, gravity=True, log_period=1.0 / f / samples)
-    body = check_floating(fd.plant, holder["instance"])
     if method == "reduced":
         n = int(round(duration * f * samples))
         flight = integrate_free_coordinates(add, source, duration,
                                             t_eval=np.linspace(0.0, duration, n + 1),
                                             rtol=accuracy)
+        plant, fd = flight.extra["plant"], None
     elif method == "diagram":
+        fd = build_free_flight_diagram(add, source, gravity=True, log_period=1.0 / f / samples)
         flight = simulate_free_flight(fd, duration, accuracy=accuracy)
+        plant = fd.plant
     else:
         raise ValueError(f"method = {method!r} is not allowed: choose diagram or reduced")
-    plant = fd.plant
+    body = check_floating(plant, holder["instance"])
     ctx = plant.CreateDefaultContext()
     torso = plant.GetBodyByName(body)
     euler = np.empty((flight.time.size, 3))
@@ -441,7 +442,7 @@ def simulate(*, kinematics: KinematicsSource | None = None, wingbeats: int = 3,
     H = flight.momentum[:, :3]
     limbs = [plant.get_body(i) for i in plant.GetBodyIndices(holder["instance"])
              if plant.get_body(i).name() not in (body, "head")]
-    Hl = momentum_series(fd, flight, limbs, flight.center_of_mass[0])[:, :3]
+    Hl = momentum_series(plant, flight, limbs, flight.center_of_mass[0])[:, :3]
     drift = float(np.max(np.linalg.norm(H - H[0], axis=1)) / np.max(np.linalg.norm(Hl, axis=1)))
     t = flight.time - flight.time[0]
     g = plant.gravity_field().gravity_vector()

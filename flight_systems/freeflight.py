@@ -188,9 +188,8 @@ def bodies_momentum(plant, context, bodies, point) -> np.ndarray:
     return total
 
 
-def momentum_series(fd: FreeFlightDiagram, result: FreeFlightResult, bodies, point) -> np.ndarray:
+def momentum_series(plant, result: FreeFlightResult, bodies, point) -> np.ndarray:
     """:func:`bodies_momentum` at every logged sample, shape (n, 6)."""
-    plant = fd.plant
     ctx = plant.CreateDefaultContext()
     out = np.empty((result.time.size, 6))
     for k in range(result.time.size):

@@ -415,7 +415,7 @@ def simulate(*, model: str = "minimal-bat", maneuver: str = "roll",
         wings = [fd.plant.get_body(i) for i in fd.plant.GetBodyIndices(
             fd.plant.GetModelInstanceByName(f"{params.name}-{maneuver}"))
             if fd.plant.get_body(i).name() != "body"]
-        Hw = momentum_series(fd, flight, wings, np.zeros(3))[:, axis]
+        Hw = momentum_series(fd.plant, flight, wings, np.zeros(3))[:, axis]
         drift = float(np.max(np.abs(H - H[0])) / np.max(np.abs(Hw)))
     return ReorientResult(params=params, maneuver=maneuver, wingbeats=wingbeats,
                           time=flight.time, angle=angle, reference=ref, per_wingbeat=per_beat,
