@@ -25,6 +25,7 @@ from .aerodynamics import (FORCE_COMPONENTS, POWER_COMPONENTS, AeroSettings,
 from .bladeelement import cross, dot, rotational_force_coefficient
 from .coefficients import CoefficientModel
 from .driver import TORQUE_PARTS, PrescribedBodyAccelerations, PrescribedMotionDriver
+from .freeflight import FreeFlightDiagram
 from .kinematics import (FourierSeries, HarmonicWingbeat, KinematicsSourceSystem,
                          SmoothedSquare, WingJointNames, pitch_from_angles_of_attack)
 from .models import SHOULDER_AXES, SHOULDER_JOINTS, add_flapper, wing_inertia, wing_span_unit
@@ -327,15 +328,9 @@ class VerticalForceTraceSource(LeafSystem):
 
 
 @dataclass
-class HoverDiagram:
-    """The built Diagram and handles to its parts and loggers."""
+class HoverDiagram(FreeFlightDiagram):
+    """The built Diagram and handles to its parts and loggers (plus springs and meter)."""
 
-    diagram: object
-    plant: object
-    kinematics: object
-    driver: object
-    aerodynamics: object | None
-    loggers: dict
     springs: object | None = None
     energy_meter: object | None = None
 
