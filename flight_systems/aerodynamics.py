@@ -42,6 +42,8 @@ class LiftingSurface:
     chord_length, width: element chord c and width Δr, shape (N,) [m]
     twist_scale: factor on the twist channel for each element (r/R for linear twist), (N,)
     twist_channel: index into the ``wing_twist`` input, or None for a rigid surface
+    coefficients: this surface's C_L, C_D model (e.g. a cambered armwing); None uses the
+        settings' model
     """
 
     name: str
@@ -53,6 +55,7 @@ class LiftingSurface:
     width: np.ndarray
     twist_scale: np.ndarray
     twist_channel: int | None = None
+    coefficients: CoefficientModel | None = None
 
     @property
     def count(self) -> int:
@@ -79,6 +82,8 @@ class AeroSettings:
     rotational_coefficient: C_r [-]; disk_area: A of all wings together [m²]
     spatial_cost_factor: κσ [-]; induced_drag_speed_floor: u_f [m/s]
     vertical_W: unit "up" vector in W (against gravity)
+    freestream_W: velocity of the air in W [m/s] (zero: still air; −U x̂ is flight at U
+        along x through still air, as in a wind tunnel)
     """
 
     coefficients: CoefficientModel
@@ -88,6 +93,7 @@ class AeroSettings:
     spatial_cost_factor: float
     induced_drag_speed_floor: float = 0.1
     vertical_W: tuple = (0.0, 0.0, 1.0)
+    freestream_W: tuple = (0.0, 0.0, 0.0)
 
     def __post_init__(self):
         require_positive("air_density", self.air_density, "kg/m^3")
@@ -141,6 +147,27 @@ class AeroResult:
     alpha: np.ndarray
 
 
+@dataclass(frozen=True)
+class SurfaceCoefficients(CoefficientModel):
+    """Each surface's own coefficient model on its slice of the elements (last axis)."""
+
+    models: tuple
+    counts: tuple
+
+    def _apply(self, name, alpha):
+        out, start = [], 0
+        for m, n in zip(self.models, self.counts):
+            out.append(getattr(m, name)(alpha[..., start:start + n]))
+            start += n
+        return np.concatenate(out, axis=-1)
+
+    def lift(self, alpha):
+        return self._apply("lift", alpha)
+
+    def drag(self, alpha):
+        return self._apply("drag", alpha)
+
+
 def _rotate(R, v):
     """R @ v over leading dims; R (..., 3, 3), v (N, 3) or (3,) in B -> (..., N, 3) or (..., 3)."""
     if v.ndim == 1:
@@ -161,7 +188,7 @@ def evaluate_surfaces(surfaces, motions, settings: AeroSettings,
     for s, m in zip(surfaces, motions):
         r = _rotate(m.R_WB, s.p_BoE_B)                       # p_BoE_W
         w = m.w_WB[..., None, :]
-        u = m.v_WBo[..., None, :] + cross(w, r)
+        u = m.v_WBo[..., None, :] + cross(w, r) - np.asarray(settings.freestream_W, float)
         a = (m.a_WBo[..., None, :] + cross(m.alpha_WB[..., None, :], r)
              + cross(w, cross(w, r)))
         c0 = _rotate(m.R_WB, s.chord_B)[..., None, :]
@@ -177,8 +204,13 @@ def evaluate_surfaces(surfaces, motions, settings: AeroSettings,
     r_all, u_all, a_all, chord_all, normal_all, omega_all, p_all = cat
     c_len = np.concatenate([s.chord_length for s in surfaces])
     width = np.concatenate([s.width for s in surfaces])
+    coefficients = settings.coefficients
+    if any(sf.coefficients is not None for sf in surfaces):
+        coefficients = SurfaceCoefficients(
+            tuple(sf.coefficients or settings.coefficients for sf in surfaces),
+            tuple(sf.count for sf in surfaces))
     loads = element_loads(u=u_all, a=a_all, chord=chord_all, normal=normal_all, omega=omega_all,
-                          chord_length=c_len, width=width, coefficients=settings.coefficients,
+                          chord_length=c_len, width=width, coefficients=coefficients,
                           air_density=settings.air_density,
                           rotational_coefficient=settings.rotational_coefficient)
     wing_total = loads.total

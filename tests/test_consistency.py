@@ -131,3 +131,31 @@ def test_simulated_logs_at_full_resolution_match(params):
     ref = analyze_hover(params, samples=1000, elements_per_wing=10)
     assert _rel(sim.torque, ref.torque) < 1e-4
     assert _rel(sim.aero_power["profile"], ref.aero_power["profile"]) < 1e-4
+
+
+def test_wing_at_rest_in_a_freestream_matches_the_steady_closed_form(params):
+    """A wing held at geometric angle of attack α in a uniform wind U: lift and drag are
+    ½ρU²S C_L(α), ½ρU²S C_D(α); a cambered surface uses its own coefficients."""
+    import dataclasses as dc
+
+    from flight_systems.aerodynamics import SurfaceMotion, evaluate_surfaces, wing_surface
+    from flight_systems.coefficients import CamberedThinAerofoil
+    U, alpha = 5.0, 0.2
+    e = params.wing.planform.elements(40)
+    flat = CamberedThinAerofoil(0.0)
+    cambered = CamberedThinAerofoil(0.1)
+    s1 = wing_surface("a", "a", e, (0.0, 1.0, 0.0))
+    s2 = dc.replace(wing_surface("b", "b", e, (0.0, 1.0, 0.0)), coefficients=cambered)
+    settings = dc.replace(aero_settings(params, flat), freestream_W=(-U, 0.0, 0.0))
+    c, s = np.cos(alpha), np.sin(alpha)
+    R = np.array([[c, 0, -s], [0, 1, 0], [s, 0, c]])  # chord x tilted leading edge up
+    rest = SurfaceMotion(R_WB=R, p_WBo=np.zeros(3), w_WB=np.zeros(3), v_WBo=np.zeros(3),
+                         alpha_WB=np.zeros(3), a_WBo=np.zeros(3), twist=np.array(0.0),
+                         twist_rate=np.array(0.0))
+    res = evaluate_surfaces([s1, s2], [rest, rest], settings, supplied_vertical_force=0.0)
+    q = 0.5 * params.aero.air_density * U ** 2 * np.sum(e.chord * e.width)
+    for k, model in enumerate((flat, cambered)):
+        lift = q * model.lift(np.array(alpha))   # freestream along +x: lift is +z
+        drag = q * model.drag(np.array(alpha))   # along the wind, which blows towards −x
+        assert res.surface_vertical_force[k] == pytest.approx(lift, rel=1e-12)
+        assert res.surface_force[k][0] == pytest.approx(-drag, rel=1e-12)
