@@ -8,7 +8,7 @@ Prints, measured in this one run:
 - one wingbeat's analysis with the body held, free to translate (the recoil model) and with
   its pitch free too (the periodic free-body integration), and their ratios to the held one
 - a sweep of 4 speeds with Monte Carlo runs on 1 and on 2 local workers and the ratio
-  (target >= 1.6x on 2 workers)
+  (the pipelined sweep's parallel efficiency, target >= 80 %, is bench_sweep.py's)
 
 Run: python benchmarks/bench_bat.py [--runs N]
 """
@@ -60,7 +60,8 @@ def main():
         batsweep.simulate(workers=workers, **kw)
         times[workers] = time.perf_counter() - t0
         print(f"sweep, 4 speeds x {args.runs + 1} runs, {workers} worker(s): {times[workers]:.1f} s")
-    print(f"speed-up on 2 workers: {times[1] / times[2]:.2f}x (target >= 1.6x)")
+    print(f"speed-up on 2 workers: {times[1] / times[2]:.2f}x (efficiency "
+          f"{50 * times[1] / times[2]:.0f} %; bench_sweep.py times the pipelined sweep)")
 
 
 if __name__ == "__main__":

@@ -11,7 +11,10 @@ For one wingbeat of ``load_model("anna_hummingbird")`` with 100 blade elements p
 - before: the library's analysis with the blade elements evaluated the way it was before
   issue 12 — one ``evaluate_surfaces`` call on the whole (n, N, 3) series.
 
-Both sides are timed alternately (best of ``--repeats``) at 250, 1000 and 4000 samples;
+Both sides at 250, 1000 and 4000 samples are timed in turn, all six in one round (best of
+``--repeats`` rounds, so the cross-size flatness is measured over the same minutes; each
+timed call follows an untimed one of the same kind, so none starts on the caches another
+size left);
 the script prints each time, the cost per element-sample, the ratios, the peak traced
 memory (tracemalloc) of one 1000-sample analysis, and checks first that library and
 reference agree (max |a − b| / max |b| of total power, torques, vertical force and every
@@ -106,13 +109,19 @@ def measure(repeats: int = 5, elements: int = 100, verbose: bool = True) -> list
         print("  agreement library vs reference, max|a-b|/max|b|: " + ", ".join(
             f"{k} {v:.1e}" for k, v in diffs.items()) + f" -> {'agree' if agree else 'DIFFER'}")
     rows, cost = [], {}
+    # every size of library and reference in each round: the flatness (a ratio across
+    # sizes) and each size's ratio are then measured over the same minutes
+    fns = {}
     for n in SAMPLES:
-        reps = repeats
-        with before_issue12():
-            t_before = interleaved_best({"x": lambda: hover.analyze_hover(params, samples=n)},
-                                        max(1, reps // 2))["x"]
-        t = interleaved_best({"lib": lambda: hover.analyze_hover(params, samples=n),
-                              "ref": lambda: tight_numpy_hover(params, n, elements)}, reps)
+        fns["lib", n] = lambda n=n: hover.analyze_hover(params, samples=n)
+        fns["ref", n] = lambda n=n: tight_numpy_hover(params, n, elements)
+    t_all = interleaved_best(fns, repeats, warm=True)
+    with before_issue12():
+        before = interleaved_best({n: lambda n=n: hover.analyze_hover(params, samples=n)
+                                   for n in SAMPLES}, max(1, repeats // 2))
+    for n in SAMPLES:
+        t = {"lib": t_all["lib", n], "ref": t_all["ref", n]}
+        t_before = before[n]
         cost[n] = (t["lib"] / (n * per_el), t["ref"] / (n * per_el))
         target = f"<= {TARGET_RATIO}" if n == 1000 else ""
         met = (t["lib"] / t["ref"] <= TARGET_RATIO) if n == 1000 else None

@@ -2,7 +2,7 @@
 cost of one derivative against Drake's own calls, and momentum drift, in one run.
 
 Run:  python benchmarks/bench_reorient.py [--minimal-wingbeats 10] [--bat-wingbeats 10]
-                                          [--no-reduced] [--repeats 2] [--integrators]
+                                          [--no-reduced] [--repeats 3] [--integrators]
 
 Two models, each with the library's default settings (``simulate()``'s own log period
 and accuracy 1e-8, RK5) on every side:
@@ -224,7 +224,7 @@ def integrator_counts(m: dict, duration: float, integrators=("runge_kutta3",
 
 
 def measure(minimal_wingbeats: int = 10, bat_wingbeats: int = 10, reduced: bool = True,
-            verbose: bool = True, repeats: int = 2, integrators: bool = False) -> list:
+            verbose: bool = True, repeats: int = 3, integrators: bool = False) -> list:
     models = _models()
     models["minimal"]["simulate"](1, "free_coordinates")   # warm-up: imports, first parse
     rows = []
@@ -336,7 +336,7 @@ def main(argv=None) -> int:
     ap.add_argument("--minimal-wingbeats", type=int, default=10)
     ap.add_argument("--bat-wingbeats", type=int, default=10)
     ap.add_argument("--no-reduced", action="store_true")
-    ap.add_argument("--repeats", type=int, default=2)
+    ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--integrators", action="store_true",
                     help="also count the derivatives of RK3 against RK5 at the same accuracy")
     args = ap.parse_args(argv)

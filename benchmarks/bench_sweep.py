@@ -13,7 +13,14 @@ work remains. Prints, measured in this one run:
   2-worker tasks' CPU plus the start-up CPU is the efficiency a balanced 2-worker run
   reaches on an idle machine.
 
+Workers start with compiled bytecode, as an installed package's do after its first import:
+this workplace sets PYTHONDONTWRITEBYTECODE, so without it every worker would recompile
+the library's sources (about 0.1 s of its start). The bytecode goes to a temporary
+``PYTHONPYCACHEPREFIX`` filled by an untimed interpreter first; ``--no-bytecode`` starts the
+workers as the environment has it.
+
 Run: python benchmarks/bench_sweep.py [--runs N] [--samples N] [--repeats N] [--json]
+                                      [--no-bytecode]
 """
 
 import argparse
@@ -22,7 +29,9 @@ import os
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
+from contextlib import contextmanager
 
 from flight_systems import batsweep
 
@@ -52,6 +61,31 @@ def _startup_cpu() -> float:
     proc = subprocess.Popen([sys.executable, "-c", code])
     _, _, usage = os.wait4(proc.pid, 0)
     return usage.ru_utime + usage.ru_stime
+
+
+@contextmanager
+def worker_bytecode(enabled: bool = True):
+    """With ``enabled``: a temporary bytecode cache of every module the workers import,
+    filled by an untimed interpreter and named in ``PYTHONPYCACHEPREFIX`` for the
+    interpreters started inside (the forkserver, its workers, the start-up probe)."""
+    if not enabled:
+        yield None
+        return
+    saved = os.environ.get("PYTHONPYCACHEPREFIX")
+    with tempfile.TemporaryDirectory(prefix="fs-bench-pycache-") as pycache:
+        env = os.environ.copy()
+        env.pop("PYTHONDONTWRITEBYTECODE", None)
+        env["PYTHONPYCACHEPREFIX"] = pycache
+        subprocess.run([sys.executable, "-c", "; ".join(
+            f"import {m}" for m in batsweep.WORKER_MODULES)], check=True, env=env)
+        os.environ["PYTHONPYCACHEPREFIX"] = pycache
+        try:
+            yield pycache
+        finally:
+            if saved is None:
+                os.environ.pop("PYTHONPYCACHEPREFIX", None)
+            else:
+                os.environ["PYTHONPYCACHEPREFIX"] = saved
 
 
 def one_pair(runs: int, samples: int) -> dict:
@@ -107,17 +141,22 @@ def main():
     ap.add_argument("--repeats", type=int, default=1, help="pairs of sweeps, each in a fresh "
                     "interpreter (a fresh forkserver); prints each and the best and median")
     ap.add_argument("--json", action="store_true", help="last line: the pair's figures")
+    ap.add_argument("--no-bytecode", action="store_true",
+                    help="workers recompile the sources, as this environment has it")
     args = ap.parse_args()
     if args.repeats == 1:
-        res = one_pair(args.runs, args.samples)
+        with worker_bytecode(not args.no_bytecode):
+            print(f"workers start {'without' if args.no_bytecode else 'with'} bytecode")
+            res = one_pair(args.runs, args.samples)
         if args.json:
             print(json.dumps(res))
         return
     pairs = []
     for i in range(args.repeats):
         out = subprocess.run([sys.executable, __file__, "--runs", str(args.runs), "--samples",
-                              str(args.samples), "--json"], check=True, capture_output=True,
-                             text=True).stdout
+                              str(args.samples), "--json"]
+                             + (["--no-bytecode"] if args.no_bytecode else []),
+                             check=True, capture_output=True, text=True).stdout
         pairs.append(json.loads(out.strip().splitlines()[-1]))
         p = pairs[-1]
         print(f"pair {i + 1}: 1 worker {p['t1']:.2f} s, 2 workers {p['t2']:.2f} s, efficiency "

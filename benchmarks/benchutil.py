@@ -19,12 +19,16 @@ def load_average() -> str:
     return f"load average {one:.2f} {five:.2f} {fifteen:.2f} on {os.cpu_count()} CPUs"
 
 
-def interleaved_best(fns: dict, repeats: int) -> dict:
+def interleaved_best(fns: dict, repeats: int, warm: bool = False) -> dict:
     """Best wall time [s] of each callable in ``fns``, called in turn ``repeats`` times
-    (so a burst of load from elsewhere hits every side alike)."""
+    (so a burst of load from elsewhere hits every side alike). ``warm``: each timed call
+    follows an untimed call of the same callable (caches filled by it, not by the one
+    before)."""
     best = {k: np.inf for k in fns}
     for _ in range(repeats):
         for k, fn in fns.items():
+            if warm:
+                fn()
             t0 = time.perf_counter()
             fn()
             best[k] = min(best[k], time.perf_counter() - t0)

@@ -3,7 +3,9 @@
 Run:  python benchmarks/run_all.py [--quick] [--before REV] [--markdown]
 
 Runs ``bench_hover``, ``bench_elastic``, ``bench_startup``, ``bench_reorient`` and
-``bench_bat_speed`` in this interpreter (start-up in fresh ones) and prints one table:
+``bench_bat_speed`` in this interpreter (start-up in fresh ones), then ``bench_sweep``'s
+1-worker/2-worker pairs, each in a fresh interpreter (its median is the table's figure;
+every pair is printed), and prints one table:
 the library's time, its reference's, their ratio and the target. With ``--before REV``
 (e.g. ``--before 09befe6``, main before issue 12) it also runs ``bench_bat_speed`` on a
 temporary ``git worktree`` of REV (removed afterwards), alternating with this checkout in
@@ -25,6 +27,22 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 from benchutil import load_average  # noqa: E402
+
+
+def sweep_pairs(pairs: int) -> list:
+    """``bench_sweep.py --json`` ``pairs`` times, each in a fresh interpreter (a fresh
+    forkserver); prints each pair."""
+    out = []
+    for i in range(pairs):
+        text = subprocess.run([sys.executable, str(HERE / "bench_sweep.py"), "--json"],
+                              check=True, capture_output=True, text=True).stdout
+        out.append(json.loads(text.strip().splitlines()[-1]))
+        p = out[-1]
+        print(f"sweep pair {i + 1}: 1 worker {p['t1']:.2f} s, 2 workers {p['t2']:.2f} s, "
+              f"efficiency {100 * p['efficiency']:.0f} % (CPU estimate "
+              f"{100 * p['cpu_efficiency']:.0f} %), load average {p['load_min']:.2f}-"
+              f"{p['load_max']:.2f}")
+    return out
 
 
 def _bat_json(tree: Path, repeats: int) -> dict:
@@ -92,7 +110,7 @@ def main(argv=None) -> int:
     print()
     n = 3 if args.quick else 10
     for r in bench_reorient.measure(n, n, reduced=not args.quick,
-                                    repeats=1 if args.quick else 2):
+                                    repeats=1 if args.quick else 3):
         table.append((r["what"] + " (free coordinates)", f"{r['library_s'] * 1e6:.0f} us",
                       f"{r['reference_s'] * 1e6:.0f} us (its Drake calls alone)", r["ratio"],
                       "", None))
@@ -119,6 +137,16 @@ def main(argv=None) -> int:
                       f"{now['per_speed_s']:.2f} s", f"{old['per_speed_s']:.2f} s (before, "
                       f"{args.before})", now["per_speed_s"] / old["per_speed_s"],
                       "<= 0.5 (2x faster)", ratio >= 2.0))
+    print()
+    pairs = sweep_pairs(2 if args.quick else 5)
+    eff = sorted(p["efficiency"] for p in pairs)
+    mid = eff[len(eff) // 2] if len(eff) % 2 else 0.5 * (eff[len(eff) // 2 - 1] + eff[len(eff) // 2])
+    t1 = sorted(p["t1"] for p in pairs)[len(pairs) // 2]
+    t2 = sorted(p["t2"] for p in pairs)[len(pairs) // 2]
+    table.append((f"bat sweep, 2 workers vs 1 (4 speeds x 21 runs), median of {len(pairs)} "
+                  "pairs", f"{t2:.2f} s", f"{t1:.2f} s (1 worker)", t1 / t2,
+                  f">= 80 % efficiency (median {100 * mid:.0f} %, pairs "
+                  f"{', '.join(f'{100 * e:.0f}' for e in eff)} %)", mid >= 0.8))
     print(f"\nend: {load_average()}\n")
     width = max(len(t[0]) for t in table)
     for what, lib, ref, ratio, target, met in table:

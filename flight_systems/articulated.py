@@ -67,6 +67,30 @@ def add_bat(plant, sdf_path=None):
     return instance
 
 
+#: finalized bats by (resolved SDF path, its modification time): one parse (~30 ms) serves
+#: every free-coordinate Diagram of :func:`simulate`, which only reads its plant
+_FINALIZED = {}
+
+
+def _finalized_bat(sdf_path=None):
+    """(finalized continuous plant with the bat, its model instance), parsed once per file
+    version and shared."""
+    from pydrake.multibody.plant import MultibodyPlant
+
+    path = Path(sdf_path) if sdf_path is not None else bat_model_directory() / "carollia_perspicillata.sdf"
+    if not path.is_file():
+        raise FileNotFoundError(f"bat model {str(path)!r} does not exist")
+    key = (str(path.resolve()), path.stat().st_mtime_ns)
+    if key not in _FINALIZED:
+        plant = MultibodyPlant(0.0)
+        plant.set_name("plant")
+        instance = add_bat(plant, path)
+        plant.Finalize()
+        _FINALIZED.clear()             # the newest version only
+        _FINALIZED[key] = (plant, instance)
+    return _FINALIZED[key]
+
+
 def check_floating(plant, instance):
     """ValueError unless the model has a floating body (after Finalize)."""
     floating = [plant.get_body(i).name() for i in plant.GetBodyIndices(instance)
@@ -199,8 +223,11 @@ def simulate(*, kinematics: KinematicsSource | None = None, wingbeats: int | Non
                                             rtol=accuracy)
         plant, fd = flight.extra["plant"], None
     elif method == "diagram":
-        fd = build_free_flight_diagram(add, source, gravity=True, log_period=1.0 / f / samples,
-                                       path=path)
+        model = add
+        if path == "free_coordinates":    # a shared plant, parsed once
+            model, holder["instance"] = _finalized_bat(sdf_path)
+        fd = build_free_flight_diagram(model, source, gravity=True,
+                                       log_period=1.0 / f / samples, path=path)
         flight = simulate_free_flight(fd, duration, accuracy=accuracy)
         plant = fd.plant
     else:

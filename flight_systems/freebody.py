@@ -163,6 +163,7 @@ class FreeCoordinateDynamics(LeafSystem):
                                                      and self._floating is not None)
         if self._composite:       # the bodies outboard of the floating joint (all it moves)
             self._bodies = self._outboard_bodies()
+            self._floating_frame = self._floating.body_frame()
         # the free-set accelerations Δ added to q̈_p in the one ID call (module docstring)
         self._delta = np.zeros(nv)
         g = plant.gravity_field().gravity_vector()
@@ -256,7 +257,7 @@ class FreeCoordinateDynamics(LeafSystem):
         if not self._composite:
             M = self._plant.CalcMassMatrix(ctx)
             return M[self._ff] if self._vf.size != 1 else M[self._vf[0], self._vf[0]]
-        M_SBo_B = self._plant.CalcSpatialInertia(ctx, self._floating.body_frame(),
+        M_SBo_B = self._plant.CalcSpatialInertia(ctx, self._floating_frame,
                                                  self._bodies)
         R_WB = self._plant.EvalBodyPoseInWorld(ctx, self._floating).rotation()
         return M_SBo_B.ReExpress(R_WB).CopyToFullMatrix6()

@@ -113,7 +113,9 @@ def build_free_flight_diagram(add_model, source: KinematicsSource, *, aerodynami
     default) or kinematics source → driver → continuous plant (``"plant"``), optional
     aerodynamics.
 
-    add_model: callable(plant) adding the model before Finalize
+    add_model: callable(plant) adding the model before Finalize; with ``path =
+        "free_coordinates"`` also a finalized continuous MultibodyPlant, used as it is
+        (shared, not copied: the Diagram only reads it; e.g. one parse for many Diagrams)
     aerodynamics: callable(builder, plant) returning a system with
         ``get_body_poses_input_port``, ``get_body_spatial_velocities_input_port`` and
         ``get_spatial_forces_output_port`` (e.g. RollDragTorque), or None
@@ -142,6 +144,9 @@ def build_free_flight_diagram(add_model, source: KinematicsSource, *, aerodynami
         return _build_free_coordinate_diagram(add_model, source, aerodynamics, gravity,
                                               log_period, momentum_point, builder,
                                               spatial_force_inputs)
+    if isinstance(add_model, MultibodyPlant):
+        raise ValueError("add_model = a MultibodyPlant is not allowed with path = 'plant' "
+                         "(the Diagram owns its plant): pass a callable(plant)")
     own = builder is None
     builder = builder or DiagramBuilder()
     sg = None
@@ -187,12 +192,19 @@ def _build_free_coordinate_diagram(add_model, source, aerodynamics, gravity, log
                          "it must be a non-negative integer")
     own = builder is None
     builder = builder or DiagramBuilder()
-    plant = MultibodyPlant(0.0)
-    plant.set_name("plant")
-    add_model(plant)
-    if not gravity:
-        plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, 0.0])
-    plant.Finalize()
+    if isinstance(add_model, MultibodyPlant):     # finalized already, shared
+        plant = add_model
+        if not gravity and np.any(plant.gravity_field().gravity_vector()):
+            raise ValueError("gravity = False is not allowed with a given plant whose gravity "
+                             f"is {plant.gravity_field().gravity_vector().tolist()} m/s²: "
+                             "set it to zero before Finalize, or pass a callable(plant)")
+    else:
+        plant = MultibodyPlant(0.0)
+        plant.set_name("plant")
+        add_model(plant)
+        if not gravity:
+            plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, 0.0])
+        plant.Finalize()
     dyn = builder.AddSystem(FreeCoordinateDynamics(plant, source,
                                                    momentum_point=momentum_point))
     dyn.set_name("free_coordinate_dynamics")
@@ -293,25 +305,43 @@ def bodies_momentum(plant, context, bodies, point) -> np.ndarray:
 def momentum_series(plant, result: FreeFlightResult, bodies, point) -> np.ndarray:
     """:func:`bodies_momentum` at every logged sample, shape (n, 6). When ``bodies`` are
     most of the plant's, it is the plant's whole momentum about ``point`` less the other
-    bodies' (the same sum, fewer Python calls per sample)."""
+    bodies' (the same sum, fewer Python calls per sample). The per-body sums are taken
+    over all samples at once from each body's pose and spatial velocity:
+    h_Bo = [I_W w + m c_W × v; m (v + w × c_W)] with c_W = R_WB p_BoBcm_B, I_W = R_WB
+    I_BBo_B R_WBᵀ, then shifted to P (angular part + p_PBo × linear part)."""
     from pydrake.multibody.tree import BodyIndex
 
     ctx = plant.CreateDefaultContext()
-    out = np.empty((result.time.size, 6))
+    n = result.time.size
     chosen = {int(b.index()) for b in bodies}
     others = [plant.get_body(BodyIndex(i)) for i in range(1, plant.num_bodies())
               if i not in chosen]      # index 0 is the world
     by_rest = len(others) < len(chosen)
+    summed = others if by_rest else list(bodies)
     p = np.asarray(point, float)
-    for k in range(result.time.size):
+    whole = np.zeros((n, 6))
+    X = np.empty((len(summed), n, 3, 4))              # [R_WB | p_WBo] per body and sample
+    V = np.empty((len(summed), n, 6))                 # [w_WB; v_WBo]
+    for k in range(n):
         plant.SetPositionsAndVelocities(ctx, np.concatenate([result.q[k], result.v[k]]))
         if by_rest:
             h = plant.CalcSpatialMomentumInWorldAboutPoint(ctx, p)
-            out[k] = np.concatenate([h.rotational(), h.translational()])
-            out[k] -= bodies_momentum(plant, ctx, others, p)
-        else:
-            out[k] = bodies_momentum(plant, ctx, bodies, p)
-    return out
+            whole[k, :3], whole[k, 3:] = h.rotational(), h.translational()
+        for j, body in enumerate(summed):
+            X[j, k] = plant.EvalBodyPoseInWorld(ctx, body).GetAsMatrix34()
+            V[j, k] = plant.EvalBodySpatialVelocityInWorld(ctx, body).get_coeffs()
+    part = np.zeros((n, 6))
+    for j, body in enumerate(summed):
+        M = body.CalcSpatialInertiaInBodyFrame(ctx)   # constant in B (a rigid body)
+        m, R, pB = M.get_mass(), X[j, :, :, :3], X[j, :, :, 3]
+        w, v = V[j, :, :3], V[j, :, 3:]
+        c = R @ M.get_com()
+        I_W = R @ M.CalcRotationalInertia().CopyToFullMatrix3() @ np.swapaxes(R, 1, 2)
+        linear = m * (v + np.cross(w, c))
+        part[:, :3] += (np.einsum("nij,nj->ni", I_W, w) + m * np.cross(c, v)
+                        + np.cross(pB - p, linear))
+        part[:, 3:] += linear
+    return whole - part if by_rest else part
 
 
 def integrate_free_coordinates(add_model, source: KinematicsSource, duration: float, *,

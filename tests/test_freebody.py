@@ -362,9 +362,12 @@ def test_integrate_free_coordinates_is_the_same_ode():
                                    rtol=1e-10, atol=1e-12)
 
 
-def test_momentum_series_by_the_rest_equals_the_sum_over_the_bodies():
-    """freeflight.momentum_series of the bat's limbs (whole plant less torso and head)
-    against the sum of each limb's own M_B V_B shifted to the point, sample by sample."""
+@pytest.mark.parametrize("which", ["limbs", "one bone"])
+def test_momentum_series_equals_the_sum_over_the_bodies(which):
+    """freeflight.momentum_series (its all-sample numpy sums) of the bat's limbs (whole
+    plant less torso and head: the by-the-rest branch) and of one bone, the left radius (the direct
+    branch) against Drake's own M_B V_B of each body shifted to the point (SpatialInertia
+    and SpatialMomentum algebra), sample by sample."""
     from pydrake.multibody.tree import BodyIndex
 
     from flight_systems.freeflight import momentum_series
@@ -373,19 +376,42 @@ def test_momentum_series_by_the_rest_equals_the_sum_over_the_bodies():
     plant, flight = res.diagram.plant, res.flight
     limbs = [plant.get_body(BodyIndex(i)) for i in range(1, plant.num_bodies())
              if plant.get_body(BodyIndex(i)).name() not in ("torso", "head")]
-    point = flight.center_of_mass[0]
+    if which == "one bone":
+        limbs = [b for b in limbs if b.name() == "left_radius"]
+    point = flight.center_of_mass[0] + np.array([0.01, -0.02, 0.03])
     got = momentum_series(plant, flight, limbs, point)
     ctx = plant.CreateDefaultContext()
+    want = np.zeros_like(got)
     for k in range(flight.time.size):
         plant.SetPositionsAndVelocities(ctx, np.concatenate([flight.q[k], flight.v[k]]))
-        h = np.zeros(6)
         for b in limbs:
             X = plant.EvalBodyPoseInWorld(ctx, b)
             V = plant.EvalBodySpatialVelocityInWorld(ctx, b)
             M = b.CalcSpatialInertiaInBodyFrame(ctx).ReExpress(X.rotation())
             L = (M * V).Shift(point - X.translation())
-            h += np.r_[L.rotational(), L.translational()]
-        np.testing.assert_allclose(got[k], h, rtol=1e-10, atol=1e-12 * np.max(np.abs(h)))
+            want[k] += np.r_[L.rotational(), L.translational()]
+    scale = np.max(np.abs(want), axis=0)
+    assert np.all(scale > 0)          # every component moves during the wingbeat
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-12 * np.max(scale))
+    np.testing.assert_allclose(got / scale, want / scale, rtol=0, atol=1e-10)
+
+
+def test_articulated_simulate_shares_one_parsed_plant_and_repeats_itself():
+    """articulated.simulate parses the bat once per SDF version (free-coordinate path):
+    two calls share the plant and give the same numbers; a given plant is refused on the
+    whole-plant path and with gravity = False while its gravity is on."""
+    from flight_systems.freeflight import build_free_flight_diagram
+
+    a = articulated.simulate(wingbeats=1, samples_per_wingbeat=8)
+    b = articulated.simulate(wingbeats=1, samples_per_wingbeat=8)
+    assert a.diagram.plant is b.diagram.plant
+    np.testing.assert_array_equal(a.flight.q, b.flight.q)
+    np.testing.assert_array_equal(a.flight.torque, b.flight.torque)
+    source = articulated.landing_maneuver(articulated.load_bat_parameters())
+    with pytest.raises(ValueError, match="path = 'plant'"):
+        build_free_flight_diagram(a.diagram.plant, source, path="plant")
+    with pytest.raises(ValueError, match="gravity = False"):
+        build_free_flight_diagram(a.diagram.plant, source, gravity=False)
 
 
 def test_gravity_on_a_second_tree_falls_back_to_force_elements():
