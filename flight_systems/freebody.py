@@ -35,6 +35,12 @@ Two further savings, both exact:
 
 The joint torques τ_p = M_pf v̇_f + M_pp q̈_p + b_p are computed only when an output asks
 for them (a logger's sample), not in the derivative.
+
+A third saving, also exact: with no input connected the derivative depends on (t, x)
+alone, and Drake's RK5 (seven stages, first same as last) evaluates each step's first
+stage at the t and x, bit for bit, where the step before evaluated its last; the system
+keeps its last such (t, x, ẋ, v̇_f) and recalls it there (1 derivative in 7) and for the
+torques logged at a step's end (tests/test_freebody.py: the same flight bit for bit).
 """
 
 from __future__ import annotations
@@ -179,6 +185,7 @@ class FreeCoordinateDynamics(LeafSystem):
             self._force_elements = False
         else:
             self._force_elements = True
+        self._last = None     # (t, x, ẋ, v̇_f) of the last unforced derivative
         self._q0 = plant.GetDefaultPositions().copy()
         x0 = np.concatenate([self._q0[self._qf], np.zeros(self._vf.size)])
         if x0.size:
@@ -279,22 +286,54 @@ class FreeCoordinateDynamics(LeafSystem):
                                f"info {info}): a free body without mass or inertia?")
         return frame, a, forces
 
+    def _unforced(self, context):
+        """(t, x) when no input has a value (the derivative is then a function of t and x
+        alone: the plant's parameters are its defaults), else None."""
+        if self._forces_in.HasValue(context) or self._generalized_in.HasValue(context):
+            return None
+        return context.get_time(), context.get_continuous_state_vector().CopyToVector()
+
+    def _recalled(self, key):
+        """The last unforced (derivative, v̇_f) if it was at exactly ``key`` = (t, x)."""
+        last = self._last                 # one tuple, replaced whole (no torn reads)
+        if key is not None and last is not None and key[0] == last[0] \
+                and np.array_equal(key[1], last[1]):
+            return last[2], last[3]
+        return None
+
     def DoCalcTimeDerivatives(self, context, derivatives):
+        # Drake's RK5 evaluates every step's first stage where the step before evaluated
+        # its last (the same t and x, bit for bit; it does not reuse that first-same-as-last
+        # stage): 1 of its 7 derivatives per step, and the logs' torques at a step's end,
+        # are then recalled instead of solved again.
         if not self._vf.size:
+            return
+        key = self._unforced(context)
+        recalled = self._recalled(key)
+        if recalled is not None:
+            derivatives.SetFromVector(recalled[0])
             return
         frame, vdot_f, _ = self._solve(context)
         if self._vf.size == 1 and self._qdot_is_v:
-            derivatives.SetFromVector(np.array((frame.v[self._vf[0]], vdot_f)))
-            return
-        hot = self._hot
-        qdot_f = (frame.v[hot["vf"]] if self._qdot_is_v
-                  else self._plant.MapVelocityToQDot(frame.context, frame.v)[hot["qf"]])
-        derivatives.SetFromVector(np.concatenate([qdot_f, vdot_f]))
+            xdot = np.array((frame.v[self._vf[0]], vdot_f))
+        else:
+            hot = self._hot
+            qdot_f = (frame.v[hot["vf"]] if self._qdot_is_v
+                      else self._plant.MapVelocityToQDot(frame.context, frame.v)[hot["qf"]])
+            xdot = np.concatenate([qdot_f, vdot_f])
+        derivatives.SetFromVector(xdot)
+        if key is not None:
+            self._last = (key[0], key[1], xdot, vdot_f)
 
     # -- outputs ------------------------------------------------------------------------
     def _calc_torques(self, context, output):
         if self._vf.size:
-            frame, vdot_f, forces = self._solve(context)
+            recalled = self._recalled(self._unforced(context))
+            if recalled is not None:
+                frame, vdot_f = self._frame.Eval(context), recalled[1]
+                forces = self._applied(context, frame.context)   # force elements only
+            else:
+                frame, vdot_f, forces = self._solve(context)
             vdot = frame.vdot.copy()
             vdot[self._vf] += vdot_f      # the Δ stays in: gravity as a base acceleration
         else:

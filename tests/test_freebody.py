@@ -465,3 +465,44 @@ def test_roll_reference_quadrature_equals_the_ode():
     ode = reorient.roll_reference(p.with_(drag_coefficient=1e-300), t)
     assert np.max(np.abs(quad)) > 5.0                     # it rolls ~0.7 rad per wingbeat
     assert np.max(np.abs(quad - ode)) < 1e-9
+
+
+def test_recalled_step_start_derivatives_change_nothing(monkeypatch):
+    """FreeCoordinateDynamics recalls the derivative (and the logged torques' v̇_f) at a
+    step's start, where Drake's RK5 evaluated the step before's last stage at the same t
+    and x: the flight is bit for bit the one solved afresh at every stage, about 1 in 7
+    derivatives is recalled, and with a force input (the minimal bat's roll drag) nothing
+    is, since the inputs could then differ at the same t and x."""
+    from flight_systems import freebody
+    from flight_systems.freeflight import build_free_flight_diagram, simulate_free_flight
+
+    bp = articulated.load_bat_parameters()
+    period = 1.0 / bp["maneuver"]["wingbeat_frequency"]
+    source = articulated.landing_maneuver(bp)
+    calls = {"recalled": 0, "asked": 0}
+    real = freebody.FreeCoordinateDynamics._recalled
+
+    def counting(self, key):
+        got = real(self, key)
+        calls["asked"] += 1
+        calls["recalled"] += got is not None
+        return got
+
+    def flight(recall):
+        monkeypatch.setattr(freebody.FreeCoordinateDynamics, "_recalled",
+                            counting if recall else (lambda self, key: None))
+        fd = build_free_flight_diagram(articulated.add_bat, source, log_period=period / 20)
+        return simulate_free_flight(fd, 2 * period, accuracy=1e-8)
+
+    a, b = flight(True), flight(False)
+    for name in ("q", "v", "torque", "momentum", "center_of_mass"):
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
+    share = calls["recalled"] / a.extra["derivative_evaluations"]
+    assert 0.10 < share < 0.20, share      # 1 in 7 derivatives, and the logged torques
+
+    monkeypatch.setattr(freebody.FreeCoordinateDynamics, "_recalled", real)
+    r = reorient.simulate(model="minimal-bat", maneuver="roll", wingbeats=1)   # C* > 0
+    assert r.diagram.dynamics._last is None
+    r0 = reorient.simulate(model="minimal-bat", maneuver="roll", wingbeats=1,
+                           drag_coefficient=0.0)
+    assert r0.diagram.dynamics._last is not None
