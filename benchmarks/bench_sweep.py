@@ -19,8 +19,12 @@ the library's sources (about 0.1 s of its start). The bytecode goes to a tempora
 ``PYTHONPYCACHEPREFIX`` filled by an untimed interpreter first; ``--no-bytecode`` starts the
 workers as the environment has it.
 
+``--later`` times a later sweep of the process instead: the untimed warm-up runs on 2
+workers, so the forkserver is already running (with its modules imported) when the timed
+2-worker sweep starts its fresh workers.
+
 Run: python benchmarks/bench_sweep.py [--runs N] [--samples N] [--repeats N] [--json]
-                                      [--no-bytecode]
+                                      [--no-bytecode] [--later]
 """
 
 import argparse
@@ -88,15 +92,19 @@ def worker_bytecode(enabled: bool = True):
                 os.environ["PYTHONPYCACHEPREFIX"] = saved
 
 
-def one_pair(runs: int, samples: int) -> dict:
-    """The 1-worker and the 2-worker sweep, in this process; prints the details."""
+def one_pair(runs: int, samples: int, later: bool = False) -> dict:
+    """The 1-worker and the 2-worker sweep, in this process; prints the details.
+    ``later``: the untimed warm-up sweep runs on 2 workers, so the timed 2-worker sweep
+    finds the forkserver running with its modules imported, as every sweep after a
+    process's first does (the pool's workers are still started afresh)."""
     # time every task where it runs (this script's functions are importable in workers)
     batsweep._run_task, batsweep._trim_task = timed_run, timed_trim
     kw = dict(speeds=(3.2, 4.4, 4.7, 7.4), monte_carlo=runs, samples_per_wingbeat=samples)
     # Both timed sweeps start from the same state: this process has imported and built
     # everything a task uses (scipy, the model, the evaluator), as after any first sweep.
     # Without this the 1-worker sweep would carry those one-time ~0.5 s and flatter the ratio.
-    batsweep.simulate(speeds=(7.4,), monte_carlo=0, samples_per_wingbeat=16, trim_samples=16)
+    batsweep.simulate(speeds=(7.4,), monte_carlo=2 if later else 0, samples_per_wingbeat=16,
+                      trim_samples=16, workers=2 if later else 1)
     times, rows, total_cpu, loads = {}, {}, {}, []
     for workers in (1, 2):
         load = os.getloadavg()[0]
@@ -143,11 +151,14 @@ def main():
     ap.add_argument("--json", action="store_true", help="last line: the pair's figures")
     ap.add_argument("--no-bytecode", action="store_true",
                     help="workers recompile the sources, as this environment has it")
+    ap.add_argument("--later", action="store_true",
+                    help="time a later sweep of the process (the forkserver already running)")
     args = ap.parse_args()
     if args.repeats == 1:
         with worker_bytecode(not args.no_bytecode):
-            print(f"workers start {'without' if args.no_bytecode else 'with'} bytecode")
-            res = one_pair(args.runs, args.samples)
+            print(f"workers start {'without' if args.no_bytecode else 'with'} bytecode; "
+                  f"{'a later sweep (forkserver running)' if args.later else 'the first sweep of the process'}")
+            res = one_pair(args.runs, args.samples, args.later)
         if args.json:
             print(json.dumps(res))
         return
@@ -155,7 +166,8 @@ def main():
     for i in range(args.repeats):
         out = subprocess.run([sys.executable, __file__, "--runs", str(args.runs), "--samples",
                               str(args.samples), "--json"]
-                             + (["--no-bytecode"] if args.no_bytecode else []),
+                             + (["--no-bytecode"] if args.no_bytecode else [])
+                             + (["--later"] if args.later else []),
                              check=True, capture_output=True, text=True).stdout
         pairs.append(json.loads(out.strip().splitlines()[-1]))
         p = pairs[-1]

@@ -19,6 +19,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -29,16 +30,17 @@ sys.path.insert(0, str(HERE))
 from benchutil import load_average  # noqa: E402
 
 
-def sweep_pairs(pairs: int) -> list:
+def sweep_pairs(pairs: int, later: bool = False) -> list:
     """``bench_sweep.py --json`` ``pairs`` times, each in a fresh interpreter (a fresh
-    forkserver); prints each pair."""
+    forkserver; ``later``: a later sweep of that process); prints each pair."""
     out = []
     for i in range(pairs):
-        text = subprocess.run([sys.executable, str(HERE / "bench_sweep.py"), "--json"],
+        text = subprocess.run([sys.executable, str(HERE / "bench_sweep.py"), "--json"]
+                              + (["--later"] if later else []),
                               check=True, capture_output=True, text=True).stdout
         out.append(json.loads(text.strip().splitlines()[-1]))
         p = out[-1]
-        print(f"sweep pair {i + 1}: 1 worker {p['t1']:.2f} s, 2 workers {p['t2']:.2f} s, "
+        print(f"{'later ' if later else ''}sweep pair {i + 1}: 1 worker {p['t1']:.2f} s, 2 workers {p['t2']:.2f} s, "
               f"efficiency {100 * p['efficiency']:.0f} % (CPU estimate "
               f"{100 * p['cpu_efficiency']:.0f} %), load average {p['load_min']:.2f}-"
               f"{p['load_max']:.2f}")
@@ -138,15 +140,17 @@ def main(argv=None) -> int:
                       f"{args.before})", now["per_speed_s"] / old["per_speed_s"],
                       "<= 0.5 (2x faster)", ratio >= 2.0))
     print()
-    pairs = sweep_pairs(2 if args.quick else 5)
-    eff = sorted(p["efficiency"] for p in pairs)
-    mid = eff[len(eff) // 2] if len(eff) % 2 else 0.5 * (eff[len(eff) // 2 - 1] + eff[len(eff) // 2])
-    t1 = sorted(p["t1"] for p in pairs)[len(pairs) // 2]
-    t2 = sorted(p["t2"] for p in pairs)[len(pairs) // 2]
-    table.append((f"bat sweep, 2 workers vs 1 (4 speeds x 21 runs), median of {len(pairs)} "
-                  "pairs", f"{t2:.2f} s", f"{t1:.2f} s (1 worker)", t1 / t2,
-                  f">= 80 % efficiency (median {100 * mid:.0f} %, pairs "
-                  f"{', '.join(f'{100 * e:.0f}' for e in eff)} %)", mid >= 0.8))
+    for later in (False, True):
+        pairs = sweep_pairs((2 if args.quick else 5) if not later else (1 if args.quick else 3),
+                            later)
+        eff = sorted(p["efficiency"] for p in pairs)
+        mid = statistics.median(eff)
+        t1, t2 = (statistics.median(p[k] for p in pairs) for k in ("t1", "t2"))
+        what = "a later sweep of the process" if later else "the process's first sweep"
+        table.append((f"bat sweep, 2 workers vs 1 (4 speeds x 21 runs), {what}, median of "
+                      f"{len(pairs)} pairs", f"{t2:.2f} s", f"{t1:.2f} s (1 worker)", t1 / t2,
+                      f">= 80 % efficiency (median {100 * mid:.0f} %, pairs "
+                      f"{', '.join(f'{100 * e:.0f}' for e in eff)} %)", mid >= 0.8))
     print(f"\nend: {load_average()}\n")
     width = max(len(t[0]) for t in table)
     for what, lib, ref, ratio, target, met in table:
