@@ -130,3 +130,17 @@ def test_articulated_model_smoke_and_generated(name, caplog, capfd):
     assert "warning" not in capfd.readouterr().err.lower()
     for parameter_file_entry in read_parameter_file(models_directory() / name / "model.toml"):
         assert parameter_file_entry
+
+
+def test_every_model_folder_is_a_listed_package():
+    """pyproject.toml lists every model folder under sdf/ as a package: setuptools installs
+    a folder's data only if it does (it warned, and said it would ignore them, before)."""
+    import tomllib
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    listed = set(tomllib.loads((root / "pyproject.toml").read_text())["tool"]["setuptools"]
+                 ["packages"])
+    folders = {f"flight_systems._models.{d.name}" for d in (root / "sdf").iterdir()
+               if d.is_dir() and (d / "model.toml").is_file()}
+    assert folders and folders <= listed, sorted(folders - listed)
