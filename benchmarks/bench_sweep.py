@@ -60,9 +60,14 @@ ORIGINAL_RUN, ORIGINAL_TRIM = batsweep._run_task, batsweep._trim_task
 
 def _startup_cpu() -> float:
     """CPU seconds of a fresh interpreter importing what the workers preload (the
-    forkserver's start)."""
+    forkserver's start, with its BLAS thread counts: runner.THREAD_VARIABLES)."""
+    from flight_systems import runner
+
     code = "; ".join(f"import {m}" for m in batsweep.WORKER_MODULES)
-    proc = subprocess.Popen([sys.executable, "-c", code])
+    env = os.environ.copy()
+    for k in runner.THREAD_VARIABLES:
+        env.setdefault(k, str(max(1, (os.cpu_count() or 1) // 2)))
+    proc = subprocess.Popen([sys.executable, "-c", code], env=env)
     _, _, usage = os.wait4(proc.pid, 0)
     return usage.ru_utime + usage.ru_stime
 

@@ -153,6 +153,28 @@ def _quiet_resource_tracker():
         sys.warnoptions.remove(flag)
 
 
+#: the BLAS/OpenMP thread-count variables a worker's numpy reads at import
+THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+def _start_forkserver(workers: int) -> None:
+    """Start this process's forkserver (if not running) with each BLAS/OpenMP thread
+    count not set by the user at max(1, cores // workers): the workers fork from it, and
+    ``workers`` processes each starting one BLAS thread per core would oversubscribe the
+    cores (OpenBLAS's idle threads also spin: ~0.1 s of CPU per process at start). The
+    rule is loky's (joblib). This process's own environment is left as it was."""
+    from multiprocessing import forkserver
+    threads = str(max(1, (os.cpu_count() or 1) // max(1, workers)))
+    added = [k for k in THREAD_VARIABLES if k not in os.environ]
+    for k in added:
+        os.environ[k] = threads
+    try:
+        forkserver.ensure_running()     # the server takes the environment it starts with
+    finally:
+        for k in added:
+            os.environ.pop(k, None)
+
+
 class LocalPool:
     """A ``forkserver`` process pool of ``workers`` processes.
 
@@ -181,6 +203,7 @@ class LocalPool:
         self._others = set(multiprocessing.active_children())  # not ours to end
         ctx = multiprocessing.get_context("forkserver")
         ctx.set_forkserver_preload(list(self._preload))  # imported once, in the forkserver
+        _start_forkserver(self.workers)
         pool = cf.ProcessPoolExecutor(max_workers=self.workers, mp_context=ctx,
                                       initializer=_worker_init,
                                       initargs=(self._preload, self._setup))

@@ -110,3 +110,33 @@ def test_worker_modules_cover_a_monte_carlo_run():
     new = json.loads(out.strip().splitlines()[-1])
     assert [m for m in new if not m.startswith("encodings.")] == []
     assert not [m for m in batsweep.WORKER_MODULES if m.startswith("scipy")]
+
+
+_THREADS_PROBE = """
+import os, sys
+from flight_systems import runner
+before = dict(os.environ)
+pool = runner.LocalPool(2)
+seen = [pool.result(f) for f in [pool.submit(os.getenv, (k,)) for k in runner.THREAD_VARIABLES]]
+pool.close()
+assert dict(os.environ) == before, "the main process's environment changed"
+print(seen)
+"""
+
+
+def test_workers_get_one_blas_thread_per_core_unless_the_user_set_it():
+    """A local pool's workers start with OPENBLAS/OMP/MKL_NUM_THREADS = max(1, cores //
+    workers) (2 workers each starting a BLAS thread per core would oversubscribe the
+    cores), a value the user set is kept, and the main process's environment is not
+    changed; each case in a fresh interpreter (the forkserver is the process's own)."""
+    env = {k: v for k, v in os.environ.items() if k not in runner.THREAD_VARIABLES}
+    want = str(max(1, (os.cpu_count() or 1) // 2))
+    out = subprocess.run([sys.executable, "-c", _THREADS_PROBE], env=env, cwd=ROOT,
+                         capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == str([want] * len(runner.THREAD_VARIABLES))
+    out = subprocess.run([sys.executable, "-c", _THREADS_PROBE],
+                         env={**env, "OPENBLAS_NUM_THREADS": "3"}, cwd=ROOT,
+                         capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == str(["3"] + [want] * (len(runner.THREAD_VARIABLES) - 1))
