@@ -101,7 +101,6 @@ def free_coordinate_derivative(m: dict, flight, samples: int = 200) -> dict:
     dc = dyn.GetMyMutableContextFromRoot(ctx)
     der = fd.diagram.AllocateTimeDerivatives()
     idx = np.linspace(0, flight.time.size - 1, samples).astype(int)
-    nq = plant.num_positions()
     qf, vf = dyn.free_position_indices, dyn.free_velocity_indices
     states = [(float(flight.time[k]), np.concatenate([flight.q[k], flight.v[k]]),
                np.concatenate([flight.q[k][qf], flight.v[k][vf]])) for k in idx]
