@@ -23,7 +23,8 @@ import numpy as np
 
 from .driver import SplitEquations, complement, joint_indices
 from .kinematics import KinematicsSource
-from .wiring import build_checked, connect_prescribed_motion, set_prescribed_state
+from .wiring import (add_continuous_plant, build_checked, connect_prescribed_motion,
+                     set_prescribed_state)
 from .validation import require_positive
 
 
@@ -129,7 +130,7 @@ def build_free_flight_diagram(add_model, source: KinematicsSource, *, aerodynami
         prescribed joints are on their prescription by construction, and the plant is
         not in the Diagram — visualise from the logged state) or "plant"
     """
-    from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
+    from pydrake.multibody.plant import MultibodyPlant
     from pydrake.systems.framework import DiagramBuilder
 
     require_positive("log_period", log_period, "s")
@@ -149,12 +150,7 @@ def build_free_flight_diagram(add_model, source: KinematicsSource, *, aerodynami
                          "(the Diagram owns its plant): pass a callable(plant)")
     own = builder is None
     builder = builder or DiagramBuilder()
-    sg = None
-    if scene_graph:
-        plant, sg = AddMultibodyPlantSceneGraph(builder, 0.0)
-    else:
-        plant = builder.AddSystem(MultibodyPlant(0.0))
-    plant.set_name("plant")
+    plant, sg = add_continuous_plant(builder, scene_graph)
     add_model(plant)
     if not gravity:
         plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, 0.0])

@@ -22,7 +22,8 @@ from .hoversetup import (aero_settings, check_vertical_force, hover_kinematics, 
 from .models import add_flapper
 from .parameters import FlapperParameters
 from .validation import require_int_at_least
-from .wiring import check_force_wiring, connect_prescribed_motion, set_prescribed_state
+from .wiring import (add_continuous_plant, check_force_wiring, connect_prescribed_motion,
+                     set_prescribed_state)
 
 #: PD natural frequency of the hover Diagram's driver, which the fixed-step simulation of
 #: :func:`simulate_hover` needs to stay on its prescription [rad/s].
@@ -75,7 +76,6 @@ def build_hover_diagram(params: FlapperParameters, *, samples: int = 1000,
     scene_graph: add the plant with a SceneGraph (``HoverDiagram.scene_graph``), so a
     MeshcatVisualizer can be attached.
     """
-    from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
     from pydrake.systems.framework import DiagramBuilder
     from pydrake.systems.primitives import LogVectorOutput
 
@@ -83,12 +83,7 @@ def build_hover_diagram(params: FlapperParameters, *, samples: int = 1000,
     samples = require_int_at_least("samples", samples, 4)
     own_builder = builder is None
     builder = builder or DiagramBuilder()
-    sg = None
-    if scene_graph:
-        plant, sg = AddMultibodyPlantSceneGraph(builder, 0.0)
-    else:
-        plant = builder.AddSystem(MultibodyPlant(time_step=0.0))
-    plant.set_name("plant")
+    plant, sg = add_continuous_plant(builder, scene_graph)
     add_flapper(plant, params, weld_body=True)
     plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, -params.gravity])
     plant.Finalize()

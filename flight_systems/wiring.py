@@ -45,6 +45,20 @@ class PrescribedMotion:
     spatial_force_inputs: list = field(default_factory=list)
 
 
+def add_continuous_plant(builder, scene_graph: bool = False):
+    """(plant, scene graph or None): a continuous MultibodyPlant named "plant" added to
+    ``builder``, registered with a new SceneGraph when ``scene_graph`` (to visualise)."""
+    from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
+
+    sg = None
+    if scene_graph:
+        plant, sg = AddMultibodyPlantSceneGraph(builder, 0.0)
+    else:
+        plant = builder.AddSystem(MultibodyPlant(0.0))
+    plant.set_name("plant")
+    return plant, sg
+
+
 def connect_spatial_forces(builder, plant, driver, outputs=(), *, open_inputs: int = 0):
     """Send spatial forces to ``plant`` and ``driver`` alike.
 
