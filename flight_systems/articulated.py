@@ -72,23 +72,32 @@ def add_bat(plant, sdf_path=None):
 _FINALIZED = {}
 
 
+def _defaults(plant) -> tuple:
+    """What a finalized plant still lets a user change and a Diagram reads: its gravity
+    and its default positions."""
+    return (tuple(plant.gravity_field().gravity_vector()),
+            tuple(plant.GetDefaultPositions()))
+
+
 def _finalized_bat(sdf_path=None):
     """(finalized continuous plant with the bat, its model instance), parsed once per file
-    version and shared."""
+    version and shared; parsed again if someone changed the shared plant's gravity or
+    default positions (``result.diagram.plant`` is that plant)."""
     from pydrake.multibody.plant import MultibodyPlant
 
     path = Path(sdf_path) if sdf_path is not None else bat_model_directory() / "carollia_perspicillata.sdf"
     if not path.is_file():
         raise FileNotFoundError(f"bat model {str(path)!r} does not exist")
     key = (str(path.resolve()), path.stat().st_mtime_ns)
-    if key not in _FINALIZED:
+    kept = _FINALIZED.get(key)
+    if kept is None or _defaults(kept[0]) != kept[2]:
         plant = MultibodyPlant(0.0)
         plant.set_name("plant")
         instance = add_bat(plant, path)
         plant.Finalize()
         _FINALIZED.clear()             # the newest version only
-        _FINALIZED[key] = (plant, instance)
-    return _FINALIZED[key]
+        _FINALIZED[key] = kept = (plant, instance, _defaults(plant))
+    return kept[0], kept[1]
 
 
 def check_floating(plant, instance):

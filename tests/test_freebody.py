@@ -398,8 +398,9 @@ def test_momentum_series_equals_the_sum_over_the_bodies(which):
 
 def test_articulated_simulate_shares_one_parsed_plant_and_repeats_itself():
     """articulated.simulate parses the bat once per SDF version (free-coordinate path):
-    two calls share the plant and give the same numbers; a given plant is refused on the
-    whole-plant path and with gravity = False while its gravity is on."""
+    two calls share the plant and give the same numbers, a change to the shared plant's
+    gravity makes the next call parse afresh (same numbers again); a given plant is refused
+    on the whole-plant path and with gravity = False while its gravity is on."""
     from flight_systems.freeflight import build_free_flight_diagram
 
     a = articulated.simulate(wingbeats=1, samples_per_wingbeat=8)
@@ -407,6 +408,11 @@ def test_articulated_simulate_shares_one_parsed_plant_and_repeats_itself():
     assert a.diagram.plant is b.diagram.plant
     np.testing.assert_array_equal(a.flight.q, b.flight.q)
     np.testing.assert_array_equal(a.flight.torque, b.flight.torque)
+    # a change to the shared plant's gravity (allowed after Finalize) is not inherited
+    a.diagram.plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, -1.0])
+    c = articulated.simulate(wingbeats=1, samples_per_wingbeat=8)
+    assert c.diagram.plant is not a.diagram.plant
+    np.testing.assert_array_equal(c.flight.q, b.flight.q)
     source = articulated.landing_maneuver(articulated.load_bat_parameters())
     with pytest.raises(ValueError, match="path = 'plant'"):
         build_free_flight_diagram(a.diagram.plant, source, path="plant")
