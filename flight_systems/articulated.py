@@ -55,15 +55,20 @@ def joint_names(side_first: str = "left") -> tuple:
     return tuple(names)
 
 
+def _bat_sdf(sdf_path=None) -> Path:
+    """The bat's SDF file (default: the bundled one); FileNotFoundError if it is missing."""
+    path = Path(sdf_path) if sdf_path is not None else bat_model_directory() / "carollia_perspicillata.sdf"
+    if not path.is_file():
+        raise FileNotFoundError(f"bat model {str(path)!r} does not exist")
+    return path
+
+
 def add_bat(plant, sdf_path=None):
     """Parse the bat into ``plant`` (before Finalize); checks it has a floating body."""
     from pydrake.multibody.parsing import Parser
 
-    path = Path(sdf_path) if sdf_path is not None else bat_model_directory() / "carollia_perspicillata.sdf"
-    if not path.is_file():
-        raise FileNotFoundError(f"bat model {str(path)!r} does not exist")
     from .models import add_sdf_file
-    (instance,) = add_sdf_file(Parser(plant), path)
+    (instance,) = add_sdf_file(Parser(plant), _bat_sdf(sdf_path))
     return instance
 
 
@@ -85,9 +90,7 @@ def _finalized_bat(sdf_path=None):
     default positions (``result.diagram.plant`` is that plant)."""
     from pydrake.multibody.plant import MultibodyPlant
 
-    path = Path(sdf_path) if sdf_path is not None else bat_model_directory() / "carollia_perspicillata.sdf"
-    if not path.is_file():
-        raise FileNotFoundError(f"bat model {str(path)!r} does not exist")
+    path = _bat_sdf(sdf_path)
     key = (str(path.resolve()), path.stat().st_mtime_ns)
     kept = _FINALIZED.get(key)
     if kept is None or _defaults(kept[0]) != kept[2]:

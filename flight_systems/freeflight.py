@@ -286,22 +286,11 @@ def simulate_free_flight(fd: FreeFlightDiagram, duration: float, *, accuracy: fl
                "path": fd.path})
 
 
-def bodies_momentum(plant, context, bodies, point) -> np.ndarray:
-    """[angular momentum about ``point``; linear momentum] of some bodies, in W."""
-    total = np.zeros(6)
-    for body in bodies:
-        X_WB = plant.EvalBodyPoseInWorld(context, body)
-        V_WB = plant.EvalBodySpatialVelocityInWorld(context, body)
-        M_BBo_W = body.CalcSpatialInertiaInBodyFrame(context).ReExpress(X_WB.rotation())
-        h = (M_BBo_W * V_WB).Shift(np.asarray(point, float) - X_WB.translation())
-        total += np.concatenate([h.rotational(), h.translational()])
-    return total
-
-
 def momentum_series(plant, result: FreeFlightResult, bodies, point) -> np.ndarray:
-    """:func:`bodies_momentum` at every logged sample, shape (n, 6). When ``bodies`` are
-    most of the plant's, it is the plant's whole momentum about ``point`` less the other
-    bodies' (the same sum, fewer Python calls per sample). The per-body sums are taken
+    """[angular momentum about ``point``; linear momentum] of some ``bodies``, in W, at
+    every logged sample, shape (n, 6). When ``bodies`` are most of the plant's, it is the
+    plant's whole momentum about ``point`` less the other bodies' (the same sum, fewer
+    Python calls per sample). The per-body sums are taken
     over all samples at once from each body's pose and spatial velocity:
     h_Bo = [I_W w + m c_W × v; m (v + w × c_W)] with c_W = R_WB p_BoBcm_B, I_W = R_WB
     I_BBo_B R_WBᵀ, then shifted to P (angular part + p_PBo × linear part)."""

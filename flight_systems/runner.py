@@ -157,6 +157,12 @@ def _quiet_resource_tracker():
 THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
 
 
+def worker_threads(workers: int) -> str:
+    """The BLAS/OpenMP thread count each of ``workers`` processes starts with when the
+    user set none: max(1, cores // workers) (loky's rule, as joblib's)."""
+    return str(max(1, (os.cpu_count() or 1) // max(1, workers)))
+
+
 def _start_forkserver(workers: int) -> None:
     """Start this process's forkserver (if not running) with each BLAS/OpenMP thread
     count not set by the user at max(1, cores // workers): the workers fork from it, and
@@ -164,7 +170,7 @@ def _start_forkserver(workers: int) -> None:
     cores (OpenBLAS's idle threads also spin: ~0.1 s of CPU per process at start). The
     rule is loky's (joblib). This process's own environment is left as it was."""
     from multiprocessing import forkserver
-    threads = str(max(1, (os.cpu_count() or 1) // max(1, workers)))
+    threads = worker_threads(workers)
     added = [k for k in THREAD_VARIABLES if k not in os.environ]
     for k in added:
         os.environ[k] = threads
