@@ -32,7 +32,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
-from benchutil import load_average, print_rows, row  # noqa: E402
+from benchutil import bytecode_env, load_average, print_rows, row  # noqa: E402
 
 TARGET_EXTRA_S = 0.1
 CASES = {
@@ -43,16 +43,6 @@ CASES = {
                               "    try:\n        main()\n    except SystemExit:\n        pass"),
     "import flight_systems.hover": "import flight_systems.hover, flight_systems.cli",
 }
-
-
-def _env(pycache: str | None) -> dict:
-    """The interpreters' environment: with ``pycache`` (a folder), bytecode is written there
-    and read back; without, as this process's environment has it."""
-    env = os.environ.copy()
-    if pycache is not None:
-        env.pop("PYTHONDONTWRITEBYTECODE", None)
-        env["PYTHONPYCACHEPREFIX"] = pycache
-    return env
 
 
 def _python(code: str, env: dict) -> float:
@@ -84,8 +74,8 @@ def measure(repeats: int = 5, verbose: bool = True, bytecode: bool = True) -> li
     extra without it, measured alternately in the same run) or only without."""
     rows = []
     with tempfile.TemporaryDirectory(prefix="fs-bench-pycache-") as pycache:
-        envs = {"bytecode": _env(pycache)} if bytecode else {}
-        envs["no bytecode"] = _env(None)
+        envs = {"bytecode": bytecode_env(pycache)} if bytecode else {}
+        envs["no bytecode"] = bytecode_env(None)
         for name, code in CASES.items():
             mods = reference_modules(code, envs.get("bytecode"))   # fills the cache too
             ref_code = "\n".join(f"import {m}" for m in mods) or "pass"

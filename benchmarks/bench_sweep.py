@@ -36,8 +36,12 @@ import sys
 import tempfile
 import time
 from contextlib import contextmanager
+from pathlib import Path
 
-from flight_systems import batsweep
+sys.path.insert(0, str(Path(__file__).parent))
+from benchutil import bytecode_env  # noqa: E402
+
+from flight_systems import batsweep  # noqa: E402
 
 
 def _timed(kind, fn, args):
@@ -66,7 +70,7 @@ def _startup_cpu() -> float:
     code = "; ".join(f"import {m}" for m in batsweep.WORKER_MODULES)
     env = os.environ.copy()
     for k in runner.THREAD_VARIABLES:
-        env.setdefault(k, str(max(1, (os.cpu_count() or 1) // 2)))
+        env.setdefault(k, runner.worker_threads(2))
     proc = subprocess.Popen([sys.executable, "-c", code], env=env)
     _, _, usage = os.wait4(proc.pid, 0)
     return usage.ru_utime + usage.ru_stime
@@ -82,11 +86,9 @@ def worker_bytecode(enabled: bool = True):
         return
     saved = os.environ.get("PYTHONPYCACHEPREFIX")
     with tempfile.TemporaryDirectory(prefix="fs-bench-pycache-") as pycache:
-        env = os.environ.copy()
-        env.pop("PYTHONDONTWRITEBYTECODE", None)
-        env["PYTHONPYCACHEPREFIX"] = pycache
         subprocess.run([sys.executable, "-c", "; ".join(
-            f"import {m}" for m in batsweep.WORKER_MODULES)], check=True, env=env)
+            f"import {m}" for m in batsweep.WORKER_MODULES)], check=True,
+            env=bytecode_env(pycache))
         os.environ["PYTHONPYCACHEPREFIX"] = pycache
         try:
             yield pycache
@@ -146,6 +148,26 @@ def one_pair(runs: int, samples: int, later: bool = False) -> dict:
             "load_min": min(loads), "load_max": max(loads)}
 
 
+def fresh_pairs(pairs: int, *, runs: int = 20, samples: int = 200, later: bool = False,
+                bytecode: bool = True) -> list:
+    """``pairs`` 1-worker/2-worker pairs (:func:`one_pair`'s figures), each in a fresh
+    interpreter (a fresh forkserver); prints each pair."""
+    out = []
+    for i in range(pairs):
+        text = subprocess.run([sys.executable, __file__, "--runs", str(runs), "--samples",
+                               str(samples), "--json"]
+                              + ([] if bytecode else ["--no-bytecode"])
+                              + (["--later"] if later else []),
+                              check=True, capture_output=True, text=True).stdout
+        out.append(json.loads(text.strip().splitlines()[-1]))
+        p = out[-1]
+        print(f"{'later sweep ' if later else ''}pair {i + 1}: 1 worker {p['t1']:.2f} s, "
+              f"2 workers {p['t2']:.2f} s, efficiency {100 * p['efficiency']:.0f} % "
+              f"(CPU estimate {100 * p['cpu_efficiency']:.0f} %), load average "
+              f"{p['load_min']:.2f}-{p['load_max']:.2f}")
+    return out
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--runs", type=int, default=20, help="Monte Carlo runs per speed "
@@ -167,18 +189,8 @@ def main():
         if args.json:
             print(json.dumps(res))
         return
-    pairs = []
-    for i in range(args.repeats):
-        out = subprocess.run([sys.executable, __file__, "--runs", str(args.runs), "--samples",
-                              str(args.samples), "--json"]
-                             + (["--no-bytecode"] if args.no_bytecode else [])
-                             + (["--later"] if args.later else []),
-                             check=True, capture_output=True, text=True).stdout
-        pairs.append(json.loads(out.strip().splitlines()[-1]))
-        p = pairs[-1]
-        print(f"pair {i + 1}: 1 worker {p['t1']:.2f} s, 2 workers {p['t2']:.2f} s, efficiency "
-              f"{100 * p['efficiency']:.0f} % (CPU estimate {100 * p['cpu_efficiency']:.0f} %), "
-              f"load average {p['load_min']:.2f}-{p['load_max']:.2f}")
+    pairs = fresh_pairs(args.repeats, runs=args.runs, samples=args.samples,
+                        later=args.later, bytecode=not args.no_bytecode)
     eff = sorted(p["efficiency"] for p in pairs)
     print(f"parallel efficiency over {len(pairs)} pairs: best {100 * eff[-1]:.0f} %, median "
           f"{100 * statistics.median(eff):.0f} %, worst {100 * eff[0]:.0f} % (target >= 80 % "

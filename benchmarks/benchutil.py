@@ -19,6 +19,17 @@ def load_average() -> str:
     return f"load average {one:.2f} {five:.2f} {fifteen:.2f} on {os.cpu_count()} CPUs"
 
 
+def bytecode_env(pycache: str | None) -> dict:
+    """An interpreter's environment: with ``pycache`` (a folder), bytecode is written there
+    and read back (as an installed package runs; this workplace sets
+    PYTHONDONTWRITEBYTECODE); without, as this process's environment has it."""
+    env = os.environ.copy()
+    if pycache is not None:
+        env.pop("PYTHONDONTWRITEBYTECODE", None)
+        env["PYTHONPYCACHEPREFIX"] = pycache
+    return env
+
+
 def interleaved_best(fns: dict, repeats: int, warm: bool = False) -> dict:
     """Best wall time [s] of each callable in ``fns``, called in turn ``repeats`` times
     (so a burst of load from elsewhere hits every side alike). ``warm``: each timed call

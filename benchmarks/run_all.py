@@ -30,23 +30,6 @@ sys.path.insert(0, str(HERE))
 from benchutil import load_average  # noqa: E402
 
 
-def sweep_pairs(pairs: int, later: bool = False) -> list:
-    """``bench_sweep.py --json`` ``pairs`` times, each in a fresh interpreter (a fresh
-    forkserver; ``later``: a later sweep of that process); prints each pair."""
-    out = []
-    for i in range(pairs):
-        text = subprocess.run([sys.executable, str(HERE / "bench_sweep.py"), "--json"]
-                              + (["--later"] if later else []),
-                              check=True, capture_output=True, text=True).stdout
-        out.append(json.loads(text.strip().splitlines()[-1]))
-        p = out[-1]
-        print(f"{'later ' if later else ''}sweep pair {i + 1}: 1 worker {p['t1']:.2f} s, 2 workers {p['t2']:.2f} s, "
-              f"efficiency {100 * p['efficiency']:.0f} % (CPU estimate "
-              f"{100 * p['cpu_efficiency']:.0f} %), load average {p['load_min']:.2f}-"
-              f"{p['load_max']:.2f}")
-    return out
-
-
 def _bat_json(tree: Path, repeats: int) -> dict:
     env = {**os.environ, "PYTHONPATH": str(tree)}
     out = subprocess.run([sys.executable, str(HERE / "bench_bat_speed.py"), "--json",
@@ -87,6 +70,7 @@ def main(argv=None) -> int:
     import bench_hover
     import bench_reorient
     import bench_startup
+    import bench_sweep
 
     print(f"start: {load_average()}")
     table = []   # (what, library, reference, ratio, target, met)
@@ -141,8 +125,8 @@ def main(argv=None) -> int:
                       "<= 0.5 (2x faster)", ratio >= 2.0))
     print()
     for later in (False, True):
-        pairs = sweep_pairs((2 if args.quick else 5) if not later else (1 if args.quick else 3),
-                            later)
+        pairs = bench_sweep.fresh_pairs(
+            (2 if args.quick else 5) if not later else (1 if args.quick else 3), later=later)
         eff = sorted(p["efficiency"] for p in pairs)
         mid = statistics.median(eff)
         t1, t2 = (statistics.median(p[k] for p in pairs) for k in ("t1", "t2"))
