@@ -21,17 +21,19 @@ from flight_systems.runner import EXIT_INTERRUPTED
 ROOT = Path(__file__).resolve().parents[1]
 SPEEDS = ("4.4", "7.4")
 RUNS = "4"
+KILL_RUNS = "24"   # the worker-kill sweep: enough runs left after the first row (see there)
 SAMPLES = 16
 
 
-def _command(out, *extra):
+def _command(out, *extra, runs=RUNS):
     return [sys.executable, "-m", "flight_systems.cli", "bat-sweep", "--speeds", *SPEEDS,
-            "--monte-carlo", RUNS, "--workers", "2", "--samples", str(SAMPLES), "--json", "--out", str(out), *extra]
+            "--monte-carlo", runs, "--workers", "2", "--samples", str(SAMPLES), "--json",
+            "--out", str(out), *extra]
 
 
-def _start(out, *extra):
+def _start(out, *extra, runs=RUNS):
     env = dict(os.environ, PYTHONPATH=str(ROOT))
-    return subprocess.Popen(_command(out, *extra), env=env, stdout=subprocess.PIPE,
+    return subprocess.Popen(_command(out, *extra, runs=runs), env=env, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
 
 
@@ -63,13 +65,17 @@ def _rows(path):
         return list(csv.DictReader(fh))
 
 
-@pytest.fixture(scope="module")
-def reference(tmp_path_factory):
+def _reference(directory, runs):
     """The same sweep, uninterrupted, in this process (one worker)."""
-    path = tmp_path_factory.mktemp("ref") / "ref.csv"
-    batsweep.simulate(speeds=[float(u) for u in SPEEDS], monte_carlo=int(RUNS), out=path,
+    path = directory / "ref.csv"
+    batsweep.simulate(speeds=[float(u) for u in SPEEDS], monte_carlo=int(runs), out=path,
                        samples_per_wingbeat=SAMPLES, trim_samples=SAMPLES)
     return path
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    return _reference(tmp_path_factory.mktemp("ref"), RUNS)
 
 
 def test_ctrl_c_keeps_finished_rows_and_resume_equals_uninterrupted(tmp_path, reference):
@@ -109,14 +115,31 @@ def _wait_for_workers(proc, limit=120.0):
     raise AssertionError("no worker within the limit")
 
 
-def test_killed_worker_is_replaced_and_nothing_is_lost(tmp_path, reference):
+def test_killed_worker_is_replaced_and_nothing_is_lost(tmp_path):
+    """SIGKILL of a worker while the pool still has tasks to run. The sweep's runs take
+    milliseconds each, so the main process is stopped (SIGSTOP) for the kill: stopped, it
+    can neither collect nor hand out tasks, and the workers can finish at most the few
+    already queued to them (ProcessPoolExecutor queues workers + 1). With more runs left
+    than that, the dead worker breaks tasks the pool holds, whatever the machine's speed
+    (an earlier version killed after the first row and, on a fast machine, sometimes after
+    the last task had finished: no restart to count)."""
+    reference = _reference(tmp_path, KILL_RUNS)
+    total = len(_rows(reference))
     out = tmp_path / "sweep.csv"
-    proc = _start(out)
-    _wait_for_rows(tmp_path / "sweep.csv.partial", proc)
+    proc = _start(out, runs=KILL_RUNS)
+    partial = tmp_path / "sweep.csv.partial"
+    _wait_for_rows(partial, proc)
     children = _wait_for_workers(proc)
     workers = [p for p in children if p.ppid() != proc.pid]   # forkserver's children
     assert workers
-    workers[0].kill()
+    proc.send_signal(signal.SIGSTOP)
+    try:
+        left = total - len(_rows(partial))
+        assert left > 2 * (len(workers) + 1), f"only {left} runs left at the kill"
+        workers[0].kill()
+        workers[0].wait(timeout=10)
+    finally:
+        proc.send_signal(signal.SIGCONT)
     stdout, err = proc.communicate(timeout=120)
     assert proc.returncode == 0, err
     assert json.loads(stdout)["worker_restarts"] == 1
