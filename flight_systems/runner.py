@@ -189,8 +189,9 @@ class LocalPool:
     worker imports it again. setup: (fn, args) each worker calls once before its first task
     (e.g. building a per-process model cache), or None.
     help_while_starting: while the forkserver imports ``preload`` and the workers start
-    (about a second), the first tasks run in this process instead of waiting, leaving at
-    least ``workers`` of them for the workers, which take the rest once up. Tasks submitted
+    (about 0.4 s), the first tasks run in this process instead of waiting, leaving at
+    least ``workers`` of them for the workers, which take the rest as soon as they are up,
+    even while this process is still running a task. Tasks submitted
     with ``here=True`` run in this process between the waits (first, while the workers start),
     except that when more than one is queued and a worker has nothing to do, the surplus
     goes to the workers."""
@@ -201,6 +202,7 @@ class LocalPool:
         self._preload = tuple(preload)
         self._help = help_while_starting
         self._setup = setup
+        self._lock = threading.Lock()      # _held between this thread and the starter
         self._pool = self._new()
 
     def _new(self):
@@ -213,24 +215,32 @@ class LocalPool:
         pool = cf.ProcessPoolExecutor(max_workers=self.workers, mp_context=ctx,
                                       initializer=_worker_init,
                                       initargs=(self._preload, self._setup))
+        self._pool = pool
         self._held = []                    # (future, fn, args) not yet given to the workers
         self._local = []                   # (future, fn, args) submitted with here=True
         self._inflight = set()             # futures of tasks given to the workers
-        self._ready = threading.Event()
+        self._ready = ready = threading.Event()
         if self._help:
-            threading.Thread(target=self._start_workers, args=(pool,), daemon=True).start()
+            threading.Thread(target=self._start_workers, args=(pool, ready),
+                             daemon=True).start()
         else:
             self._ready.set()
         return pool
 
-    def _start_workers(self, pool):
+    def _start_workers(self, pool, ready):
+        """The starter thread of ``pool``: once every worker is up, the held tasks go to
+        them at once, not when this process's current task ends (up to a trim's ~0.1 s of
+        idle workers). A pool replaced meanwhile (:meth:`restart`) hands over nothing."""
         try:
             for f in [pool.submit(_noop) for _ in range(self.workers)]:
                 f.result()
         except Exception:  # a broken pool shows in the tasks given to it
             pass
         finally:
-            self._ready.set()
+            with self._lock:
+                if pool is self._pool:
+                    self._release()
+                ready.set()
 
     def _to_workers(self, fn, args, fut=None):
         """Give ``fn(*args)`` to the workers; ``fut`` (if given) takes its outcome."""
@@ -254,21 +264,27 @@ class LocalPool:
             self._to_workers(fn, args, fut)
 
     def submit(self, fn, args, here=False):
-        if here or not self._ready.is_set():
-            fut = cf.Future()
-            (self._local if here else self._held).append((fut, fn, args))
-            return fut
-        self._release()
-        return self._to_workers(fn, args)
+        with self._lock:
+            if here or not self._ready.is_set():
+                fut = cf.Future()
+                (self._local if here else self._held).append((fut, fn, args))
+                return fut
+            self._release()
+            return self._to_workers(fn, args)
 
     def wait(self, pending, timeout=None):
-        if not self._ready.is_set():                # the workers are starting: help
-            if self._local:
-                return {_run_here(*self._local.pop(0))}
-            if self._help and len(self._held) > self.workers:
-                return {_run_here(*self._held.pop(0))}
+        task = None
+        with self._lock:
+            if not self._ready.is_set():            # the workers are starting: help
+                if self._local:
+                    task = self._local.pop(0)
+                elif self._help and len(self._held) > self.workers:
+                    task = self._held.pop(0)
+        if task is not None:
+            return {_run_here(*task)}
         self._ready.wait()
-        self._release()
+        with self._lock:
+            self._release()
         if not self._local:
             return cf.wait(pending, timeout=timeout, return_when=cf.FIRST_COMPLETED)[0]
         idle = self.workers - len(self._inflight)
@@ -283,7 +299,8 @@ class LocalPool:
         """Block until every future in ``pending`` is done (this process's queue run)."""
         while self._local:
             _run_here(*self._local.pop(0))
-        self._release()
+        with self._lock:
+            self._release()
         cf.wait(pending)
 
     def result(self, fut):
@@ -298,9 +315,10 @@ class LocalPool:
 
     def terminate(self):
         """Cancel pending tasks and end the worker processes now."""
-        for fut, _, _ in self._held + self._local:
-            fut.cancel()
-        self._held, self._local = [], []
+        with self._lock:
+            for fut, _, _ in self._held + self._local:
+                fut.cancel()
+            self._held, self._local = [], []
         self._pool.shutdown(wait=False, cancel_futures=True)
         import multiprocessing
         ours = [p for p in multiprocessing.active_children() if p not in self._others]

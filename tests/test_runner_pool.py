@@ -1,5 +1,6 @@
 """The local pool's scheduling (flight_systems.runner.LocalPool): tasks marked ``here`` run in
 the main process while the workers are busy and go to a worker that would otherwise idle;
+tasks held while the workers start reach them as soon as they are up;
 a worker dying while such tasks are queued neither hangs the run nor loses a task; and the
 bat sweep's workers start with every module a Monte Carlo run imports."""
 
@@ -60,6 +61,20 @@ def test_surplus_here_tasks_go_to_idle_workers():
     pids = [seen[("here", i)] for i in range(3)]
     assert restarts == 0
     assert pids.count(os.getpid()) == 1      # one here, the two others on the idle workers
+
+
+def test_held_tasks_go_to_the_workers_while_this_process_runs_a_task():
+    """While the workers start, a task submitted to them is held. Once they are up it must
+    reach them even though this process is busy with a ``here`` task: that task waits for
+    the held task's result, so it would wait forever if the hand-over waited for it."""
+    pool = runner.LocalPool(2, help_while_starting=True)
+    try:
+        held = pool.submit(os.getpid, ())
+        here = pool.submit(lambda: held.result(timeout=60), (), here=True)
+        pool.settle({held, here})
+        assert here.result() == held.result() != os.getpid()
+    finally:
+        pool.terminate()
 
 
 def test_dead_worker_with_here_tasks_queued_resubmits_and_finishes(tmp_path):
