@@ -234,8 +234,11 @@ def _run_task(model_path: str, speed: float, run: int, seed: int,
 #: once, so each worker starts with them. The workers get the main process's loaded model
 #: (so no scipy.special for its planforms), and the trims (scipy.optimize) run in the main
 #: process while the workers run the runs (``Task.here``): scipy costs ~0.3 s per process.
+#: Last, :mod:`~flight_systems.drakewarmup` pays Drake's first-parse cost once, in the
+#: forkserver, instead of in every worker.
 WORKER_MODULES = ("flight_systems.batsweep", "flight_systems.wingbeat",
-                  "pydrake.multibody.parsing", "numpy.random", "numpy.fft")
+                  "pydrake.multibody.parsing", "numpy.random", "numpy.fft",
+                  "flight_systems.drakewarmup")
 
 
 def _pool(workers: int, scheduler: str | None, timeout: float, model_path: str,
