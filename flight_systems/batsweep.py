@@ -495,7 +495,10 @@ def power_at_speed(*, speed: float, monte_carlo: int = 0, flat_plate: bool = Fal
     mode, :class:`~flight_systems.batmodes.FlightMode`; ``wingbeats``
     wingbeats); ``flat_plate`` reports the flat-plate wing flown with the same kinematics;
     ``monte_carlo`` > 0 adds the ensemble s.d. under ``"std"``; ``kinematics``: a CSV of
-    measured joint angles to use instead of the trimmed parametric wingbeat (no trim)."""
+    measured joint angles to use instead of the trimmed parametric wingbeat (no trim).
+    ``record["trim"]["wingbeat"]`` holds the trimmed wingbeat's fields
+    (:class:`~flight_systems.forwardflight.BatWingbeat`: Hz, rad), so
+    ``BatWingbeat(**record["trim"]["wingbeat"])`` is the wingbeat the record analysed."""
     from .batmodes import FlightMode, fly
 
     mode = mode or FlightMode()
@@ -515,7 +518,7 @@ def power_at_speed(*, speed: float, monte_carlo: int = 0, flat_plate: bool = Fal
         wingbeat, residual = tr.wingbeat, tr.trim_residual
         trim_info = {"converged": tr.converged, "variables": tr.variables, "message": tr.message,
                      "kind": mode.trim_kind, "stroke_amplitude": tr.wingbeat.stroke_amplitude,
-                     "strouhal": tr.strouhal}
+                     "strouhal": tr.strouhal, "wingbeat": asdict(tr.wingbeat)}
     nominal = evaluate_run(params, wingbeat, speed, wingbeats=wingbeats,
                            samples_per_wingbeat=samples_per_wingbeat, evaluator=ev, mode=mode)
     record = _record(nominal, flat_plate)

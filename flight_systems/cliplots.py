@@ -144,25 +144,21 @@ def reorient_figure(summary: dict, table: dict, frequency: float):
 # ----------------------------------------------------------------------------- bat
 def bat_power_result(args, rec, mode):
     """The analysed nominal wingbeat behind a ``bat-power`` record, one wingbeat: the
-    kinematics flown again in ``mode`` (:func:`flight_systems.batmodes.fly`, as
-    :func:`flight_systems.batsweep.power_at_speed` does) or the measured ones."""
+    record's trimmed wingbeat (``rec["trim"]["wingbeat"]``, not trimmed again) in ``mode``,
+    or the measured kinematics."""
     from . import forwardflight as ff
-    from .batmodes import fly
 
     params = ff.load_parameters()
-    ev = ff.PlantEvaluator(params)
     speed = rec["speed_m_per_s"]
     if args.kinematics:
         source, pitch = ff.load_kinematics_csv(args.kinematics), 0.0
     else:
-        wb = fly(speed=speed, params=params, mode=mode, evaluator=ev,
-                 samples_per_wingbeat=96).wingbeat
+        wb = ff.BatWingbeat(**rec["trim"]["wingbeat"])
         source = ff.wingbeat_source(wb, params, speed, climb_angle=mode.climb_angle(speed))
         pitch = wb.body_pitch
     return ff.analyze(speed=speed, params=params, kinematics=source, flat_plate=args.flat_plate,
                       body_pitch=pitch, body=mode.body,
-                      body_rotation=mode.body_rotation, climb_angle=mode.climb_angle(speed),
-                      evaluator=ev)
+                      body_rotation=mode.body_rotation, climb_angle=mode.climb_angle(speed))
 
 
 def bat_power_table(res) -> dict:

@@ -249,6 +249,13 @@ def test_cli_bat_power_json(capsys):
             "induced_momentum_w_per_kg", "trim_residual"} <= set(d)
     assert d["mode"] == "paper"
     assert d["body"] == "held" and d["body_rotation"] == "held"
+    # the record carries its trimmed wingbeat: analysed again, it gives the record's power
+    params = ff.load_parameters()
+    again = batsweep.evaluate_run(params, ff.BatWingbeat(**d["trim"]["wingbeat"]), 4.7,
+                                  wingbeats=10, samples_per_wingbeat=200,
+                                  mode=batmodes.FlightMode())
+    assert again["power_w_per_kg"]["total"] == pytest.approx(d["power_w_per_kg"]["total"],
+                                                             rel=1e-12)
 
 
 def test_cli_bat_power_body_pitch_free(capsys):
