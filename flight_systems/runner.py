@@ -203,9 +203,10 @@ class LocalPool:
         self._help = help_while_starting
         self._setup = setup
         self._lock = threading.Lock()      # _held between this thread and the starter
-        self._pool = self._new()
+        self._new()
 
     def _new(self):
+        """A fresh executor as ``self._pool``, with empty queues (and its starter thread)."""
         import multiprocessing  # here, not at the top: the CLI imports this module
         _quiet_resource_tracker()
         self._others = set(multiprocessing.active_children())  # not ours to end
@@ -225,7 +226,6 @@ class LocalPool:
                              daemon=True).start()
         else:
             self._ready.set()
-        return pool
 
     def _start_workers(self, pool, ready):
         """The starter thread of ``pool``: once every worker is up, the held tasks go to
@@ -269,8 +269,7 @@ class LocalPool:
                 fut = cf.Future()
                 (self._local if here else self._held).append((fut, fn, args))
                 return fut
-            self._release()
-            return self._to_workers(fn, args)
+            return self._to_workers(fn, args)     # ready: nothing is held any more
 
     def wait(self, pending, timeout=None):
         task = None
@@ -282,9 +281,7 @@ class LocalPool:
                     task = self._held.pop(0)
         if task is not None:
             return {_run_here(*task)}
-        self._ready.wait()
-        with self._lock:
-            self._release()
+        self._ready.wait()                          # the starter gave out the held tasks
         if not self._local:
             return cf.wait(pending, timeout=timeout, return_when=cf.FIRST_COMPLETED)[0]
         idle = self.workers - len(self._inflight)
@@ -311,7 +308,7 @@ class LocalPool:
 
     def restart(self):
         self.terminate()
-        self._pool = self._new()
+        self._new()
 
     def terminate(self):
         """Cancel pending tasks and end the worker processes now."""
