@@ -13,8 +13,8 @@ so its solution is defined only to about 1e-6 relative; the secant wake solver (
 converges to the same wake more tightly than the old fixed-point loop did, and the trim
 lands 5e-7 away (body pitch, near zero, 3e-7 rad). That record is held to TRIM_RTOL
 (+ TRIM_ATOL absolute). Its ``trim.wingbeat`` (the trimmed wingbeat's fields, added to
-the record later) is not in the reference; it is checked against the record's own trim
-solution instead.
+the record later) is not in the reference; its trimmed fields are held to the reference's
+trim solution instead.
 
 And one correction: the bumblebee *hovering* (``wingbeat.bombus_terrestris`` and
 ``..._diagram``, no flight speed, Glauert's momentum wake at V = 0) never converged in the
@@ -95,14 +95,16 @@ def test_unchanged_to_1e9(section):
     bad = []
     if section == "bat":
         trimmed = "power_at_4.7"
-        # added after the reference was made: the trimmed wingbeat's fields, the trim's
-        # solution (compared below) on the mode's fixed fields
-        trim = new[trimmed]["trim"]
-        wingbeat = trim.pop("wingbeat")
-        assert wingbeat["stroke_amplitude"] == trim["stroke_amplitude"]
-        assert all(wingbeat[k] == v for k, v in trim["variables"].items())
-        bad = compare(new.pop(trimmed), ref[trimmed], f"bat.{trimmed}", None,
-                      TRIM_RTOL, TRIM_ATOL)
+        # added after the reference was made: the trimmed wingbeat's fields. Its trimmed
+        # ones must be the old code's trim solution (held to the trim's tolerance)
+        wingbeat = new[trimmed]["trim"].pop("wingbeat")
+        old_trim = ref[trimmed]["trim"]
+        solved = {"stroke_amplitude": old_trim["stroke_amplitude"], **old_trim["variables"]}
+        bad += [f"bat.{trimmed}.trim.wingbeat.{k}: {wingbeat[k]!r} vs {v!r}"
+                for k, v in solved.items()
+                if abs(wingbeat[k] - v) > TRIM_RTOL * abs(v) + TRIM_ATOL]
+        bad += compare(new.pop(trimmed), ref[trimmed], f"bat.{trimmed}", None,
+                       TRIM_RTOL, TRIM_ATOL)
         ref = {k: v for k, v in ref.items() if k != trimmed}
     if section == "wingbeat":
         ref = {k: v for k, v in ref.items() if k not in UNCONVERGED_BEFORE}
