@@ -423,7 +423,12 @@ def free_batch_series(model: Model, source, condition, t, accuracy: float,
     M_ff v̇_f = −b_f − M_fp q̈_p with b the inverse dynamics at v̇ = 0 under gravity and the
     aerodynamic generalized forces (the driver's split equations), the prescribed joints
     following the source exactly; then every output is evaluated at the integrated state.
-    The added-mass term sees the prescribed accelerations with v̇_f = 0, as in the Diagram."""
+    The added-mass term sees the prescribed accelerations with v̇_f = 0, as in the Diagram.
+    With a Wagner lag (``circulation_lag``) its states are integrated with the free
+    coordinates, dy/dt of :meth:`~flight_systems.aerodynamics.terms.WagnerLag.derivatives`
+    along the free body's own element velocities, starting from rest or (``wagner_start =
+    "periodic"``) at the held body's periodic states (:func:`periodic_lag_state`, as the
+    Diagram starts them); ``extra["lag_states"]`` holds them at ``t`` (n, N_total, k)."""
     from pydrake.multibody.math import SpatialVelocity
     from pydrake.multibody.tree import JacobianWrtVariable, MultibodyForces
     from pydrake.math import RigidTransform
@@ -441,9 +446,10 @@ def free_batch_series(model: Model, source, condition, t, accuracy: float,
     surfaces, segments = model.lifting_surfaces(), model.body_segments()
     bodies = [plant.GetBodyByName(x.body) for x in surfaces + segments]
     settings = model.aero_settings() if bodies else None
-    if settings is not None and settings.circulation_lag is not None:
-        raise ValueError(f"{model.name}: circulation_lag = \"wagner\" is not allowed with the "
-                         "body free in the batch path; use method=\"diagram\"")
+    lag = settings.circulation_lag if settings is not None and surfaces else None
+    lag_shape = (0, 0) if lag is None else (sum(s.count for s in surfaces),
+                                            lag.states_per_element)
+    n_lag = lag_shape[0] * lag_shape[1]
     world = plant.world_frame()
     none, applied = MultibodyForces(plant), MultibodyForces(plant)
     root = plant.GetBodyByName(model.description.root)
@@ -460,7 +466,7 @@ def free_batch_series(model: Model, source, condition, t, accuracy: float,
     def set_state(tk, y):
         qd, vd, ad = evaluate_at(tk)
         q[qp], q[qf] = qd[src_cols], y[:qf.size]
-        v[vp], v[vf] = vd[src_cols], y[qf.size:]
+        v[vp], v[vf] = vd[src_cols], y[qf.size:qf.size + vf.size]
         plant.SetPositions(ctx, q)
         plant.SetVelocities(ctx, v)
         vdot = np.zeros(nv)
@@ -496,8 +502,10 @@ def free_batch_series(model: Model, source, condition, t, accuracy: float,
                                            body_force[:, None])[0]
         return M, F, body_force, f
 
-    def aero(tk, vdot):
-        """Surface and segment wrenches and their generalized forces at the context's state."""
+    def aero(tk, vdot, lag_state=None):
+        """Surface and segment wrenches and their generalized forces at the context's state
+        (with a lag, its states ``lag_state`` (N_total, k); the lag's derivatives are
+        left in ``lag_rate``)."""
         if not bodies:
             return np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(nv)
         if instant is not None:
@@ -522,15 +530,21 @@ def free_batch_series(model: Model, source, condition, t, accuracy: float,
         supplied = None if vertical_force is None else vertical_force(np.array([tk]))[0]
         res = evaluate_surfaces(surfaces, motions[:k], settings, supplied, body_segments=segments,
                                 body_motions=motions[k:],
-                                root_rotation=plant.EvalBodyPoseInWorld(ctx, root).rotation().matrix())
+                                root_rotation=plant.EvalBodyPoseInWorld(ctx, root).rotation().matrix(),
+                                lag_state=lag_state)
+        if lag is not None:   # Wagner's states move with the body (WagnerLag.derivatives)
+            lag_rate[:] = lag.derivatives(res.circulation_qs, res.semichord_rate,
+                                          lag_state).ravel()
         f = generalized_aerodynamic_forces(np.array(J)[:, None], res.surface_moment[:, None],
                                            res.surface_force[:, None],
                                            res.body_force[:, None])[0]
         return res.surface_moment, res.surface_force, res.body_force, f
 
-    def accelerations(tk, vdot):
+    lag_rate = np.zeros(n_lag)
+
+    def accelerations(tk, vdot, y):
         """v̇ with the free part solved; the aerodynamics see v̇_f = 0 (added mass)."""
-        loads = aero(tk, vdot.copy())
+        loads = aero(tk, vdot.copy(), None if lag is None else y[nf:].reshape(lag_shape))
         f = loads[3]
         applied.SetZero()
         plant.CalcForceElementsContribution(ctx, applied)
@@ -540,10 +554,15 @@ def free_batch_series(model: Model, source, condition, t, accuracy: float,
         return vdot, loads
 
     def rhs(tk, y):
-        vdot, _ = accelerations(tk, set_state(tk, y))
-        return np.concatenate([plant.MapVelocityToQDot(ctx, v)[qf], vdot[vf]])
+        vdot, _ = accelerations(tk, set_state(tk, y), y)
+        return np.concatenate([plant.MapVelocityToQDot(ctx, v)[qf], vdot[vf], lag_rate])
 
+    nf = qf.size + vf.size
     y0 = np.concatenate([q[qf], v[vf]])
+    if lag is not None:   # from rest, or the held body's periodic states (as the Diagram)
+        y0 = np.concatenate([y0, (periodic_lag_state(model, source, condition, t,
+                                                     vertical_force).ravel()
+                                  if lag.start == "periodic" else np.zeros(n_lag))])
     sol = solve_ivp(rhs, (t[0], t[-1]), y0, method=integrator, t_eval=t, rtol=accuracy,
                     atol=accuracy * 1e-3)
     if not sol.success:
@@ -556,8 +575,10 @@ def free_batch_series(model: Model, source, condition, t, accuracy: float,
            "hinge": np.empty((n, len(model.wings))), "body_position": np.empty((n, 3)),
            "q": np.empty((n, J)), "v": np.empty((n, J)), "a": np.empty((n, J))}
     states = np.empty((n, nq + nv))
+    lag_states = np.empty((n,) + lag_shape)
     for k, (tk, y) in enumerate(zip(sol.t, sol.y.T)):
-        vdot, (M_s, F_s, F_b, f) = accelerations(tk, set_state(tk, y))
+        vdot, (M_s, F_s, F_b, f) = accelerations(tk, set_state(tk, y), y)
+        lag_states[k] = y[nf:].reshape(lag_shape)
         parts = {"inertial": plant.CalcInverseDynamics(ctx, vdot, none),
                  "gravity": -plant.CalcGravityGeneralizedForces(ctx), "aerodynamic": -f,
                  "applied": np.zeros(nv)}
@@ -572,6 +593,8 @@ def free_batch_series(model: Model, source, condition, t, accuracy: float,
         out["q"][k], out["v"][k], out["a"][k] = q[qp], v[vp], vdot[vp]
         states[k] = np.concatenate([q, v])
     out["extra"] = {"state": states, "rhs_evaluations": sol.nfev, "tracking_error_rad": 0.0}
+    if lag is not None:
+        out["extra"]["lag_states"] = lag_states
     return out
 
 

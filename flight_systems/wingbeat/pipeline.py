@@ -383,8 +383,8 @@ def simulate(*, model: Model | str, kinematics: KinematicsSource | str | Path | 
 
     The ``[aerodynamics]`` keys the model leaves out are chosen by the wingbeat's flight
     regime (:meth:`~flight_systems.models.model.Model.with_regime_defaults`: the induced
-    model by the advance ratio; with the body held, batch or Diagram, Wagner's lag by the
-    reduced frequency, from its periodic state).
+    model by the advance ratio, Wagner's lag by the reduced frequency, from its periodic
+    state; the same on every path, the body held or free, batch or Diagram).
     """
     from ..models.model import load_model
 
@@ -401,11 +401,9 @@ def simulate(*, model: Model | str, kinematics: KinematicsSource | str | Path | 
     induced, trace = induced_power_force(model, f, induced_power)
     t = _start(kinematics, wingbeats, f) + np.arange(samples * wingbeats) / (samples * f)
     model.check_motion(kinematics, f, t, speed=condition.speed, force=force)
-    # the [aerodynamics] keys the model leaves out, by the flight regime (the Wagner lag
-    # only where the path carries it from its periodic state: the body held, batch or
-    # Diagram; the free batch path has no lag state)
+    # the [aerodynamics] keys the model leaves out, by the flight regime (every path
+    # carries the Wagner lag, from its periodic state when the kinematics are periodic)
     model = model.with_regime_defaults(kinematics, f, t, condition.speed,
-                                       lag=body == "held",
                                        periodic=kinematics.period is not None)
     if method == "batch":
         series = (batch_series(model, kinematics, condition, t, trace) if body == "held"
