@@ -225,6 +225,29 @@ def stored_trim(model: Model, solve, free, speed: float) -> dict | None:
     return None
 
 
+def trim_aerodynamics(model: Model, kinematics: Path, speed: float) -> Model:
+    """The model a trim integrates: the ``[aerodynamics]`` keys it leaves out chosen by the
+    flight regime of the kinematics file's wingbeat at ``speed`` [m/s], as the wingbeat
+    pipeline chooses them (:meth:`~flight_systems.models.model.Model.with_regime_defaults`:
+    the induced model by the advance ratio), but no Wagner lag: the trim's free cycle
+    carries no lag state, so its wingbeat is quasi-steady where the pipeline's default
+    would lag (k ≥ 0.05), and a model that names a lag is refused (ValueError naming
+    ``circulation_lag``)."""
+    if not model.description.surfaces:
+        return model
+    lag = model.description.aerodynamics.get("circulation_lag", "none")
+    if lag != "none":
+        raise ValueError(f"{model.name} [aerodynamics] circulation_lag = {lag!r} is not "
+                         "allowed in a trim: its free cycle carries no Wagner lag state; give "
+                         "circulation_lag = \"none\" (--aero circulation_lag=none)")
+    doc = read_toml(kinematics)
+    f = KinematicParameters(doc, kinematics.name, load_experiment(kinematics)).frequency()
+    source = kinematics_from_document(doc, kinematics.name, kinematics.parent,
+                                      model.joint_names)
+    return model.with_regime_defaults(source, f, np.arange(100) / (100.0 * f), speed,
+                                      lag=False)
+
+
 def trim_wingbeat(*, model="calypte_anna_free_hover", kinematics=None,
              solve=("frequency", "pitch_shift", "pitch_phase"), free=("x", "z", "pitch"),
              speed: float = 0.0, initial_guess: dict | None = None, tolerance: float = 1e-9,
@@ -287,6 +310,7 @@ def trim_wingbeat(*, model="calypte_anna_free_hover", kinematics=None,
         raise ValueError(f"speed = {speed!r} m/s is not allowed: it must be >= 0")
     check_range("speed", speed, (0.0, SPEED_LIMIT), "m/s",
                 "incompressible (Mach < 0.3) flight speeds", force=None)
+    m = trim_aerodynamics(m, kin_path, speed)
     cycle = FreeCycle(m, free, accuracy=accuracy)
     if speed > 0 and "x" not in cycle.free:
         raise ValueError(f"speed = {speed!r} m/s is not allowed without x among the free "

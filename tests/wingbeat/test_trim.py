@@ -15,7 +15,8 @@ from flight_systems.aerodynamics.evaluation import evaluate_surfaces
 from flight_systems.aerodynamics.surfaces import AeroSettings, SurfaceMotion
 from flight_systems.cli.main import main
 from flight_systems.kinematics.fileformat import (kinematics_from_document, load_experiment,
-                                           load_kinematics)
+                                           load_kinematics, read_toml)
+from flight_systems.kinematics.parameters import KinematicParameters
 from flight_systems.models.model import load_model, models_directory
 from flight_systems.models.description import read_model
 
@@ -321,3 +322,33 @@ def test_bad_stored_trim_file(tmp_path, text, needle):
     with pytest.raises(ValueError, match=re.escape(needle)) as err:
         trim.stored_trim(m, ("frequency",), ("z",), 0.0)
     assert trim.TRIMS_FILE in str(err.value)
+
+
+def test_trim_takes_the_regime_defaults_the_pipeline_takes():
+    """A model that leaves ``induced`` out is trimmed with the induced model the wingbeat
+    pipeline would choose at the same speed (the actuator disk in hover, Glauert's momentum
+    wake above J = 0.1: before, the disk at every speed); the trim carries no Wagner state,
+    so a lag the model names is refused, naming the key, before any integration."""
+    from dataclasses import replace
+    from flight_systems.models.model import HOVER_ADVANCE_RATIO, Model
+    base = load_model("calypte_anna_free_hover")
+    keep = {k: v for k, v in base.description.aerodynamics.items()
+            if k not in ("induced", "circulation_lag", "downwash_axis")}
+    m = Model(replace(base.description, aerodynamics=keep))
+    path = models_directory() / "calypte_anna_free_hover" / "kinematics.toml"
+    hover = trim.trim_aerodynamics(m, path, 0.0)
+    assert hover.aero_settings().induced_model == "actuator_disk"
+    assert hover.aero_settings().circulation_lag is None
+    doc = read_toml(path)
+    f = KinematicParameters(doc, path.name, load_experiment(path)).frequency()
+    src = kinematics_from_document(doc, path.name, path.parent, m.joint_names)
+    t = np.arange(100) / (100.0 * f)
+    flap = m.flight_regime(src, f, t, 1.0)["advance_ratio"] ** -1   # mean tip speed [m/s]
+    fast = trim.trim_aerodynamics(m, path, 3.0 * HOVER_ADVANCE_RATIO * flap)
+    assert fast.aero_settings().induced_model == "momentum_downwash"
+    assert base.aero_settings().induced_model == "momentum_downwash"   # named: kept
+    assert trim.trim_aerodynamics(base, path, 0.0).aero_settings().induced_model \
+        == "momentum_downwash"
+    lagged = m.with_aerodynamics(circulation_lag="wagner")
+    with pytest.raises(ValueError, match="circulation_lag = 'wagner' is not allowed in a trim"):
+        trim.trim_wingbeat(model=lagged, kinematics=path)
