@@ -58,14 +58,17 @@ def _print_public(res):
         g = c["regime"]
         print(f"  {name} ({c['unit']}; J = {g['advance_ratio']:.2f}, "
               f"k = {g['reduced_frequency']:.2f}): {c['reference_source']}")
-        print(f"    {'variant':18s} {'K':>6s} {'mean Fz':>8s} {'power':>6s} {'r':>6s}")
+        print(f"    {'variant':18s} {'K':>6s} {'K_mean':>7s} {'mean Fz':>8s} {'power':>6s} "
+              f"{'r':>6s}")
         def fmt(v, width):
             return "-".rjust(width) if v is None else f"{v:{width}.3f}"
         for r in c["rows"]:
-            print(f"    {r['variant']:18s} {fmt(r['K'], 6)} {fmt(r['mean_force_ratio'], 8)} "
+            print(f"    {r['variant']:18s} {fmt(r['K'], 6)} {fmt(r['K_mean'], 7)} "
+                  f"{fmt(r['mean_force_ratio'], 8)} "
                   f"{fmt(r['power_ratio'], 6)} {fmt(r['correlation'], 6)}")
         met = ", ".join(f"{k} {'met' if v else 'NOT met'}" for k, v in c["targets_met"].items()
                         if v is not None)
+        print("    (K_mean: the part of K the mean force's error alone forces, K >= K_mean)")
         print(f"    defaults against the targets (K <= {t['K']}, mean force within "
               f"{t['mean_vertical_force']:.0%}, power within {t['power']:.0%}): {met}")
 

@@ -27,6 +27,10 @@ and the reference, with ⟨·⟩ the average over the wingbeat:
 - K = (⟨|F_x − F_x,ref|⟩ + ⟨|F_z − F_z,ref|⟩) / (⟨|F_x,ref|⟩ + ⟨|F_z,ref|⟩), the
   issue's trace error, summed over the components the reference has (only F_z for a
   reference without a horizontal force: then K = ⟨|ΔF_z|⟩ / ⟨|F_z,ref|⟩);
+- K_mean = (|⟨F_x⟩ − ⟨F_x,ref⟩| + |⟨F_z⟩ − ⟨F_z,ref⟩|) / (⟨|F_x,ref|⟩ + ⟨|F_z,ref|⟩), the
+  part of K the cycle-mean error alone forces: ⟨|d|⟩ ≥ |⟨d⟩| (the triangle inequality), so
+  K ≥ K_mean whatever the traces' shapes, and a model whose mean force is zero has
+  K ≥ |⟨F_z,ref⟩| / ⟨|F_z,ref|⟩ on a lift-only reference;
 - mean-force ratio ⟨F_z⟩ / ⟨F_z,ref⟩ (vertical force, z up);
 - power ratio ⟨P⟩ / ⟨P_ref⟩ (the power the wing puts into the air), when the reference
   has one;
@@ -108,7 +112,7 @@ def trace_metrics(model: Traces, reference: Traces) -> dict:
     """K, the mean-force and power ratios and the correlations of ``model`` against
     ``reference`` (module docstring), both sampled at the same phases.
 
-    Returns {"K", "mean_force_ratio", "power_ratio" (None without a reference power),
+    Returns {"K", "K_mean", "mean_force_ratio", "power_ratio" (None without a reference power),
     "correlation", "correlation_fx" (None without a reference F_x), "correlation_fz",
     "mean_fz", "mean_fz_reference", "mean_power", "mean_power_reference"}; a ratio over a
     zero reference mean, or r of a constant trace, is None (undefined, never NaN)."""
@@ -129,7 +133,8 @@ def trace_metrics(model: Traces, reference: Traces) -> dict:
     if scale <= 0.0:
         raise ValueError("the reference's forces are all zero: K is undefined")
     mean_fz, mean_fz_ref = float(np.mean(model.fz)), float(np.mean(reference.fz))
-    out = {"K": error / scale,
+    mean_error = sum(abs(float(np.mean(m)) - float(np.mean(r))) for m, r in pairs)
+    out = {"K": error / scale, "K_mean": mean_error / scale,
            "mean_force_ratio": _ratio(mean_fz, mean_fz_ref, reference.fz),
            "power_ratio": None, "mean_power": None, "mean_power_reference": None,
            "correlation": _pearson(np.concatenate([m for m, _ in pairs]),

@@ -50,6 +50,24 @@ def test_offset_and_phase_shift_closed_forms():
         assert r == pytest.approx(np.cos(2 * np.pi * d), abs=1e-12)
 
 
+def test_mean_part_of_k_closed_forms_and_bound():
+    """K_mean: zero for equal means; the whole of K for a constant offset (the error never
+    changes sign); |s − 1| |⟨F_z⟩| / scale for scaled traces (⟨F_x⟩ = 0 here); and never
+    above K (the triangle inequality), here on random traces."""
+    assert V.trace_metrics(REF, REF)["K_mean"] == 0.0
+    offset = V.trace_metrics(_traces(REF.fx, REF.fz + 0.1, power=REF.power), REF)
+    assert offset["K_mean"] == pytest.approx(offset["K"], rel=1e-12)
+    scale = np.mean(np.abs(REF.fx)) + np.mean(np.abs(REF.fz))
+    m = V.trace_metrics(_traces(0.7 * REF.fx, 0.7 * REF.fz, power=REF.power), REF)
+    assert m["K_mean"] == pytest.approx(0.3 * np.mean(REF.fz) / scale, rel=1e-9)
+    rng = np.random.default_rng(4)
+    for _ in range(20):
+        ref = _traces(rng.normal(size=50), rng.normal(0.3, 1.0, size=50))
+        model = _traces(rng.normal(size=50), rng.normal(size=50))
+        m = V.trace_metrics(model, ref)
+        assert 0.0 <= m["K_mean"] <= m["K"] + 1e-15
+
+
 def test_reference_without_horizontal_force_uses_vertical_only():
     ref = _traces(None, REF.fz)
     model = _traces(np.full(200, 5.0), 0.9 * REF.fz)     # its F_x is not compared
@@ -148,14 +166,15 @@ def test_bad_case_folders_name_the_problem(tmp_path):
 # absolute catches any change of half a per cent and stays above the CPU-to-CPU spread.
 MEASURED = {
     "wang2004_hover": {
-        "defaults": dict(K=0.253, mean_force_ratio=0.841, power_ratio=0.812, correlation=0.940),
+        "defaults": dict(K=0.253, K_mean=0.096, mean_force_ratio=0.841, power_ratio=0.812,
+                         correlation=0.940),
         "rotational off": dict(K=0.345, mean_force_ratio=0.841, correlation=0.917),
         "added mass off": dict(K=0.443, correlation=0.774),
         "Wagner lag off": dict(K=0.353, mean_force_ratio=1.469, power_ratio=0.868),
         "induced flow off": dict(K=0.272, power_ratio=0.767),
     },
     "yeo2011_forward": {
-        "defaults": dict(K=0.395, correlation=0.987),
+        "defaults": dict(K=0.395, K_mean=0.368, correlation=0.987),
         "Wagner lag off": dict(K=0.371, correlation=0.997),
     },
 }
