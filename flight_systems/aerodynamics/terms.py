@@ -251,6 +251,29 @@ class WagnerLag:
             y[i + 1] = g1 - (g1 - g0) * ramp - (g0 - y[i]) * e
         return y
 
+    def decay(self, distance) -> np.ndarray:
+        """e^(−(b_i/λ) S) (..., N, k) over a stretch in which each element travels
+        ``distance`` S = ∫ṡ dt (..., N) semichords: how much of its start a state keeps
+        (zero at λ = 0)."""
+        S = np.asarray(distance, dtype=float)[..., None]
+        if self.scale == 0.0:
+            return np.zeros(S.shape[:-1] + (self.states_per_element,))
+        return np.exp(-(np.asarray(self.rates) / self.scale) * S)
+
+    def periodic_start(self, start, end, distance) -> np.ndarray:
+        """The start (..., N, k) [m²/s] that a stretch of motion brings back to itself,
+        from one integration of it: the states obey a linear equation along the motion, so
+        y(end) = e^(−D) y(start) + P with e^(−D) = :meth:`decay` (``distance`` S (..., N)
+        semichords travelled) and P what the stretch adds from rest; the periodic start is
+        y* = (y(end) − e^(−D) y(start)) / (1 − e^(−D)) (zero where D = 0). Exact when the
+        motion does not depend on the states; where it does (a free body moved by the lagged
+        forces, a wake driven by them) a caller restarts from y* until it settles
+        (:func:`lag_settled`)."""
+        e = self.decay(distance)
+        keep = e < 1.0
+        y0, y1 = np.asarray(start, dtype=float), np.asarray(end, dtype=float)
+        return np.where(keep, (y1 - e * y0) / np.where(keep, 1.0 - e, 1.0), 0.0)
+
     def periodic_states(self, times, gamma_qs, semichord_rate) -> np.ndarray:
         """The states at times[0] of the periodic solution, (..., N, k) [m²/s].
 
@@ -280,3 +303,46 @@ class WagnerLag:
         D = b * np.sum(0.5 * (ss[1:] + ss[:-1]) * dt[0], axis=0)[..., None]
         keep = D > 0.0
         return np.where(keep, reached / np.where(keep, -np.expm1(-D), 1.0), 0.0)
+
+
+#: At most this many integrations of a stretch of motion while its Wagner start settles
+#: (:meth:`WagnerLag.periodic_start`, each restarted from the last one's periodic start).
+LAG_PASSES = 6
+
+
+def lag_settled(tolerance: float, accuracy: float, decay: float) -> float:
+    """How far (over the largest lag state) a Wagner start may still move between restarts
+    and count as periodic: ``tolerance``, or what the integration can resolve if that is
+    coarser. :meth:`WagnerLag.periodic_start` divides by 1 − e^(−D), so it carries the
+    integration's relative error ``accuracy`` amplified by 1/(1 − e^(−D)) of the slowest
+    state (``decay``: the largest e^(−D), 0.91 over a hummingbird's wingbeat); ten times that
+    is the floor (measured there: the start settles at 1.6e-9 for rtol 1e-10)."""
+    return max(tolerance, 10.0 * accuracy / max(1.0 - decay, 1e-12))
+
+
+def settle_lag(lag: WagnerLag, integrate, start, *, tolerance: float, accuracy: float,
+               what: str, final=None):
+    """Integrate a stretch of motion from the Wagner start that brings its lag back to
+    itself: ``integrate(start)`` (start (..., N, k) [m²/s]) returns (end states, distance
+    S (..., N) [semichords], result); restarted from :meth:`WagnerLag.periodic_start` until
+    that start moves by at most :func:`lag_settled` of the largest state (``accuracy``: the
+    integration's relative error), at most :data:`LAG_PASSES` integrations (else ValueError
+    naming ``what``). ``final``: an integrate to run once more from the settled start (e.g.
+    one that also samples). Returns (result, start, change): the last integration's, its
+    start, and how far its periodic start moved from it (over the largest state)."""
+    start = np.asarray(start, dtype=float)
+    run = integrate
+    for _ in range(LAG_PASSES + (final is not None)):
+        end, distance, out = run(start)
+        new = lag.periodic_start(start, end, distance)
+        scale = float(np.max(np.abs(new))) or 1.0
+        change = float(np.max(np.abs(new - start))) / scale
+        limit = lag_settled(tolerance, accuracy, float(np.max(lag.decay(distance))))
+        if run is final or (final is None and change <= limit):
+            return out, start, change
+        if change <= limit:
+            run = final
+        start = new
+    raise ValueError(f"{what}: the Wagner lag's periodic start did not settle in {LAG_PASSES} "
+                     f"integrations (last change {change:.3g} of its largest state > "
+                     f"{limit:.3g})")

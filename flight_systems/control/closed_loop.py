@@ -231,11 +231,10 @@ def hover_design(*, model="calypte_anna_free_hover", trim=None, wmap=None,
         linearised here (central differences, 25 one-wingbeat flights in one integration)
     samples: per wingbeat of the Python-loop flights (errors, powers) of ``plant``
     """
-    from ..models.model import Model, load_model
     from ..wingbeat.trim import trim_wingbeat
-    from .hover import HoverPlant, hover_gain
+    from .hover import HoverPlant, hover_gain, hover_model
 
-    m = model if isinstance(model, Model) else load_model(model)
+    m = hover_model(model)
     if trim is None:
         trim = trim_wingbeat(model=m, free=FREE, solve=("frequency", "pitch_shift", "pitch_phase"),
                              samples=16)

@@ -314,6 +314,35 @@ class HoverControlResult:
         }
 
 
+def hover_model(model, kinematics=None):
+    """The model the hover controller flies: ``model`` (a name, folder or
+    :class:`~flight_systems.models.model.Model`) with the ``[aerodynamics]`` keys it leaves
+    out chosen as its hover trim chooses them
+    (:func:`~flight_systems.wingbeat.trim.trim_aerodynamics`, from ``kinematics`` or the
+    model folder's ``kinematics.toml``). The wingbeat-to-wingbeat map's state is the body's
+    alone, so a Wagner lag (whose states would carry over from one wingbeat to the next) is
+    refused, named or chosen, with an error naming ``circulation_lag``."""
+    from pathlib import Path
+
+    from ..models.model import Model, load_model
+    from ..wingbeat.trim import trim_aerodynamics
+
+    m = model if isinstance(model, Model) else load_model(model)
+    named = "circulation_lag" in m.description.aerodynamics
+    d = m.description.directory
+    path = Path(kinematics) if kinematics is not None else (
+        None if d is None else d / "kinematics.toml")
+    if path is not None and path.is_file() and path.suffix.lower() == ".toml":
+        m = trim_aerodynamics(m, path, 0.0)
+    if m.description.surfaces and m.aero_settings().circulation_lag is not None:
+        raise ValueError(f"{m.name} [aerodynamics] circulation_lag = \"wagner\" "
+                         f"({'named in the model' if named else 'chosen by the flight regime'}) "
+                         "is not allowed in hover control: the wingbeat map carries the body's "
+                         "state only, not the lag's; give circulation_lag = \"none\" "
+                         "(--aero circulation_lag=none)")
+    return m
+
+
 def simulate(*, model="calypte_anna_free_hover", kinematics=None, wingbeats: int = 50,
              perturb_x: float = 0.005, perturb_z: float = 0.0, perturb_pitch: float = np.radians(5.0),
              initial_guess: dict | None = None, blend_fraction: float = 0.5,
@@ -337,7 +366,6 @@ def simulate(*, model="calypte_anna_free_hover", kinematics=None, wingbeats: int
     wmap: a :class:`WingbeatMap` of the same trim to reuse (else linearised here)
     """
     t_start = _time.perf_counter()
-    from ..models.model import Model, load_model
     from ..wingbeat.trim import trim_wingbeat
 
     wingbeats = require_int_at_least("wingbeats", wingbeats, 1)
@@ -358,7 +386,7 @@ def simulate(*, model="calypte_anna_free_hover", kinematics=None, wingbeats: int
     for name, v in (("position_scale", position_scale), ("pitch_scale", pitch_scale),
                     ("input_scale", input_scale)):
         require_positive(name, v)
-    m = model if isinstance(model, Model) else load_model(model)
+    m = hover_model(model, kinematics)
     t0 = _time.perf_counter()
     if trim is None:
         # without kinematics and initial_guess the solve starts at the model folder's stored

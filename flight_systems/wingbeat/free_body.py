@@ -108,8 +108,39 @@ class FreeCycle:
         self._plants[key] = out
         return out
 
+    @property
+    def lag(self):
+        """The model's :class:`~flight_systems.aerodynamics.terms.WagnerLag`, or None."""
+        if not self.model.description.surfaces:
+            return None
+        return self.model.aero_settings().circulation_lag
+
+    def lag_shape(self) -> tuple:
+        """(N_total, k): the Wagner states of one run (elements, states per element);
+        (0, 0) without a lag."""
+        lag = self.lag
+        if lag is None:
+            return (0, 0)
+        return (sum(s.count for s in self.model.lifting_surfaces()), lag.states_per_element)
+
+    def held_lag_starts(self, sources, frequencies, body_pitch: float, v0s) -> np.ndarray:
+        """Wagner states (K, N_total, k) [m²/s] at t = 0 of each run's wingbeat with the
+        body held (:func:`~flight_systems.wingbeat.paths.periodic_lag_state`, at the body
+        angle and the run's forward speed, its initial x rate): where a run's lag starts
+        unless told otherwise."""
+        from .paths import periodic_lag_state
+        from .pipeline import FlightCondition
+
+        n, x = 200, (self.free.index("x") if "x" in self.free else None)
+        v0s = np.asarray(v0s, float).reshape(len(sources), len(self.free))
+        return np.array([periodic_lag_state(
+            self.model, src, FlightCondition(body_pitch=body_pitch,
+                                             speed=0.0 if x is None else float(v[x])),
+            np.arange(n) / (n * float(f))) for src, f, v in zip(sources, frequencies, v0s)])
+
     def integrate(self, sources, frequencies, body_pitch: float, v0s, *,
-                  samples: int | None = None, deadline=None, q0s=None) -> list:
+                  samples: int | None = None, deadline=None, q0s=None,
+                  lag0s=None) -> list:
         """One wingbeat of each of K runs at once (stacked, in wingbeat phase τ = f t ∈ [0, 1],
         so that runs of different frequency share the steps): run j has kinematics
         ``sources[j]``, frequency ``frequencies[j]`` and starts with the free coordinates at
@@ -121,6 +152,15 @@ class FreeCycle:
         hours); :class:`~flight_systems.util.limits.BudgetExhausted` when it is spent.
         ``q0s`` (optional, one row per run, order :attr:`free`) is added to the start
         positions [m, rad], so that runs of one integration may start at different poses.
+
+        With a Wagner lag (``circulation_lag``) each run also integrates its lag states
+        (:meth:`~flight_systems.aerodynamics.terms.WagnerLag.derivatives`, along the free
+        body's element velocities) and the distance S = ∫ṡ dt each element travels [semichords],
+        starting at ``lag0s`` (one (N_total, k) array per run; None: each run's
+        :meth:`held_lag_starts`); each run then also returns "lag0" and "lagT" (N_total, k)
+        and the wingbeat's "distance" S (N_total,), from which
+        :meth:`~flight_systems.aerodynamics.terms.WagnerLag.periodic_start` gives the
+        periodic start.
         """
         from pydrake.multibody.tree import JacobianWrtVariable
         from scipy.integrate import solve_ivp
@@ -141,7 +181,10 @@ class FreeCycle:
         world = plant.world_frame()
         q, v = plant.GetDefaultPositions().copy(), np.zeros(nv)
         f = np.asarray(frequencies, float)
-        m = 2 * k + 3
+        lag = settings.circulation_lag if settings is not None and surfaces else None
+        N, kl = self.lag_shape()
+        nl = N * kl + N if lag is not None else 0   # lag states and distances per run
+        m = 2 * k + 3 + nl
         nb = len(bodies)
 
         def set_state(j, tk, y):
@@ -174,9 +217,12 @@ class FreeCycle:
 
         wake = [None]
 
-        def aero(states):
+        lag_rates = np.zeros((K, nl))
+
+        def aero(states, lag_states=None):
             """Aerodynamic force on the wings and body (K, 3) and generalized forces (K, nv)
-            of the K runs from their kinematics ``states``."""
+            of the K runs from their kinematics ``states`` (with a lag, its states
+            (K, N_total, k); their rates and ṡ are left in ``lag_rates``)."""
             if not bodies:
                 return np.zeros((K, 3)), np.zeros((K, nv))
             R = np.stack([st[0] for st in states], 1)            # (B, K, 3, 3)
@@ -197,8 +243,12 @@ class FreeCycle:
             res = evaluate_surfaces(surfaces, motions[:n], settings, body_segments=segments,
                                     body_motions=motions[n:],
                                     root_rotation=np.stack([st[5] for st in states]),
-                                    downwash_guess=wake[0])
+                                    downwash_guess=wake[0], lag_state=lag_states)
             wake[0] = res.downwash   # warm start of the next call (same fixed point)
+            if lag is not None:
+                lag_rates[:, :N * kl] = lag.derivatives(res.circulation_qs, res.semichord_rate,
+                                                        lag_states).reshape(K, N * kl)
+                lag_rates[:, N * kl:] = res.semichord_rate
             gen = generalized_aerodynamic_forces(J, res.surface_moment, res.surface_force,
                                                  res.body_force)
             F = res.surface_force.sum(0) + (res.body_force.sum(0) if len(segments) else 0.0)
@@ -220,7 +270,8 @@ class FreeCycle:
                 plant.CalcForceElementsContribution(ctx, applied)
                 biases.append(plant.CalcInverseDynamics(ctx, np.zeros(nv), applied))
                 Ms.append(plant.CalcMassMatrix(ctx))
-            F, gen = aero(states)
+            F, gen = aero(states, None if lag is None
+                          else Y[:, 2 * k + 3:2 * k + 3 + N * kl].reshape(K, N, kl))
             acc = np.empty((K, k))
             for j in range(K):
                 acc[j] = split.free_accelerations(Ms[j], biases[j], vdots[j], gen[j][vf])
@@ -232,7 +283,8 @@ class FreeCycle:
                                f"{tau:.3g} of the wingbeat)")
             Y = y.reshape(K, m)
             acc, F, _, _ = accelerations(tau, Y)
-            return (np.concatenate([Y[:, k:2 * k], acc, F], axis=1) / f[:, None]).ravel()
+            parts = [Y[:, k:2 * k], acc, F] + ([lag_rates] if lag is not None else [])
+            return (np.concatenate(parts, axis=1) / f[:, None]).ravel()
 
         Y0 = np.zeros((K, m))
         if "pitch" in self.free:
@@ -240,6 +292,10 @@ class FreeCycle:
         Y0[:, k:2 * k] = np.asarray(v0s, float).reshape(K, k)
         if q0s is not None:
             Y0[:, :k] += np.asarray(q0s, float).reshape(K, k)
+        if lag is not None:
+            if lag0s is None:
+                lag0s = self.held_lag_starts(sources, f, body_pitch, Y0[:, k:2 * k])
+            Y0[:, 2 * k + 3:2 * k + 3 + N * kl] = np.asarray(lag0s, float).reshape(K, N * kl)
         sol = solve_ivp(rhs, (0.0, 1.0), Y0.ravel(), method="DOP853", rtol=self.accuracy,
                         atol=self.accuracy * 1e-3, dense_output=samples is not None)
         if not sol.success:
@@ -247,6 +303,11 @@ class FreeCycle:
         YT = sol.y[:, -1].reshape(K, m)
         out = [{"y0": Y0[j], "yT": YT[j], "period": 1.0 / f[j], "rhs_evaluations": sol.nfev}
                for j in range(K)]
+        if lag is not None:
+            a, b = 2 * k + 3, 2 * k + 3 + N * kl
+            for j in range(K):
+                out[j].update(lag0=Y0[j, a:b].reshape(N, kl), lagT=YT[j, a:b].reshape(N, kl),
+                              distance=YT[j, b:].copy())
         if samples is not None:
             tau = np.arange(samples) / samples
             Ys = sol.sol(tau).T.reshape(samples, K, m)
@@ -267,4 +328,3 @@ class FreeCycle:
                 out[j].update(time=tau / f[j], states=Ys[:, j, :2 * k], joint_power=power[j],
                               force=force[j], root_position=root_p[j])
         return out
-

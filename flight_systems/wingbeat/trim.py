@@ -41,6 +41,17 @@ steps (a coarse Jacobian computed only then) or, far from it, the coarse stage t
 The stored start only saves integrations: the answer is what the fine integration at the
 solution gives, held to the same ``tolerance``.
 
+Wagner lag: a model whose aerodynamics lag (named in its ``[aerodynamics]``, or chosen by
+the flight regime as the wingbeat pipeline chooses it, :func:`trim_aerodynamics`) carries
+the lag's states through the wingbeat with the free coordinates. Periodic means the whole
+state returns, the lag's too: over one wingbeat the lag obeys a linear equation along the
+orbit (y(T) = e^(−D) y(0) + P, :class:`~flight_systems.aerodynamics.terms.WagnerLag`), so
+each integration is repeated from the start that equation makes periodic
+(:meth:`~flight_systems.aerodynamics.terms.WagnerLag.periodic_start`) until that start moves
+by at most ``tolerance`` of the largest lag state (the orbit moves a little with it); the
+first integration of a solve starts at the held body's periodic lag, the later ones at the
+last solution's. ``lag_periodicity`` of the result is that last change.
+
 Layout: this module solves (:func:`trim_wingbeat`, :class:`TrimResult`); the integrator is
 :mod:`flight_systems.wingbeat.free_body`, the named parameters
 :mod:`flight_systems.kinematics.parameters`; the continuation in speed,
@@ -57,6 +68,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..aerodynamics.terms import settle_lag
 from .free_body import TRANSLATIONS, FreeCycle
 from ..kinematics.fileformat import kinematics_from_document, load_experiment, read_toml
 from ..models.model import Model, load_model
@@ -117,6 +129,9 @@ class TrimResult:
     #: with :func:`~flight_systems.wingbeat.trim_speeds.trim_speeds`, the speeds of the
     #: continuation path up to this trim [m/s]
     continuation: tuple = ()
+    #: with a Wagner lag, the last change of its periodic start over the largest lag state
+    #: (module docstring, "Wagner lag"); None without a lag
+    lag_periodicity: float | None = None
 
     def summary(self) -> dict:
         """The CLI's JSON object (angles in degrees, lengths of the excursion in mm)."""
@@ -135,6 +150,7 @@ class TrimResult:
             "solve_time_s": self.solve_time_s, "iterations": self.iterations,
             "minimized": self.minimized, "start": self.start,
             "continuation_speeds_m_per_s": [float(u) for u in self.continuation],
+            "lag_periodicity": self.lag_periodicity,
         }
 
 # ----------------------------------------------------------------------------- solve
@@ -229,23 +245,16 @@ def trim_aerodynamics(model: Model, kinematics: Path, speed: float) -> Model:
     """The model a trim integrates: the ``[aerodynamics]`` keys it leaves out chosen by the
     flight regime of the kinematics file's wingbeat at ``speed`` [m/s], as the wingbeat
     pipeline chooses them (:meth:`~flight_systems.models.model.Model.with_regime_defaults`:
-    the induced model by the advance ratio), but no Wagner lag: the trim's free cycle
-    carries no lag state, so its wingbeat is quasi-steady where the pipeline's default
-    would lag (k ≥ 0.05), and a model that names a lag is refused (ValueError naming
-    ``circulation_lag``)."""
+    the induced model by the advance ratio, Wagner's lag by the reduced frequency). A lag
+    is integrated with the free coordinates and started at its periodic state (module
+    docstring, "Wagner lag")."""
     if not model.description.surfaces:
         return model
-    lag = model.description.aerodynamics.get("circulation_lag", "none")
-    if lag != "none":
-        raise ValueError(f"{model.name} [aerodynamics] circulation_lag = {lag!r} is not "
-                         "allowed in a trim: its free cycle carries no Wagner lag state; give "
-                         "circulation_lag = \"none\" (--aero circulation_lag=none)")
     doc = read_toml(kinematics)
     f = KinematicParameters(doc, kinematics.name, load_experiment(kinematics)).frequency()
     source = kinematics_from_document(doc, kinematics.name, kinematics.parent,
                                       model.joint_names)
-    return model.with_regime_defaults(source, f, np.arange(100) / (100.0 * f), speed,
-                                      lag=False)
+    return model.with_regime_defaults(source, f, np.arange(100) / (100.0 * f), speed)
 
 
 def trim_wingbeat(*, model="calypte_anna_free_hover", kinematics=None,
@@ -362,8 +371,34 @@ def trim_wingbeat(*, model="calypte_anna_free_hover", kinematics=None,
 
     history = []
     last_report = [deadline.elapsed()]
+    lag_start = {}   # the last nominal run's periodic Wagner start (a warm start)
 
-    def integrate(*args, **kw):
+    def integrate(sources, freqs, bp, v0s, samples=None):
+        """cycle.integrate within the time budget; with a Wagner lag, from the start that
+        brings each run's lag back to itself (:func:`~flight_systems.aerodynamics.terms.settle_lag`;
+        the samples, if asked for, from the settled start)."""
+        lag = cycle.lag
+        if lag is None:
+            return budgeted(sources, freqs, bp, v0s, samples=samples)
+
+        def run(start, with_samples=False):
+            out = budgeted(sources, freqs, bp, v0s, lag0s=start,
+                           samples=samples if with_samples else None)
+            return (np.array([r["lagT"] for r in out]), np.array([r["distance"] for r in out]),
+                    out)
+
+        start = (np.array([lag_start["nominal"]] * len(sources)) if lag_start
+                 else cycle.held_lag_starts(sources, freqs, bp, v0s))
+        out, start, change = settle_lag(
+            lag, run, start, tolerance=tolerance, accuracy=cycle.accuracy,
+            what=f"trim of {m.name!r}",
+            final=None if samples is None else (lambda y: run(y, True)))
+        lag_start["nominal"] = start[0]
+        for r in out:
+            r["lag_periodicity"] = change
+        return out
+
+    def budgeted(*args, **kw):
         """cycle.integrate within the time budget; its exhaustion said with the progress."""
         try:
             out = cycle.integrate(*args, deadline=deadline, **kw)
@@ -510,7 +545,7 @@ def trim_wingbeat(*, model="calypte_anna_free_hover", kinematics=None,
                          "initial guess")
     T = run["period"]
     weight = m.weight
-    mean_force = run["yT"][2 * k:] / T / weight   # quadrature state: ∫F dt over T
+    mean_force = run["yT"][2 * k:2 * k + 3] / T / weight   # quadrature state: ∫F dt over T
     P = run["joint_power"]                          # (n, joints) [W]
     mass = m.total_mass
     power = {"no_storage": float(np.sum(np.mean(np.maximum(P, 0.0), axis=0)) / mass),
@@ -533,5 +568,6 @@ def trim_wingbeat(*, model="calypte_anna_free_hover", kinematics=None,
         minimized=minimize, start=start,
         residual_history=history,
         time=run["time"], positions=states[:, :k], velocities=states[:, k:],
-        joint_power=P, aerodynamic_force=run["force"], kinematics_document=kp.doc)
+        joint_power=P, aerodynamic_force=run["force"], kinematics_document=kp.doc,
+        lag_periodicity=run.get("lag_periodicity"))
 

@@ -451,3 +451,53 @@ def test_periodic_start_is_the_state_after_many_wingbeats():
                           times=t1 ** 1.1)
     with pytest.raises(ValueError, match="wagner_start = 'warm' is not allowed"):
         WagnerLag(start="warm")
+
+
+def test_periodic_start_from_one_integration_is_the_closed_form():
+    """WagnerLag.periodic_start from any start and one pass of the closed series equals
+    periodic_states (the closed form over the sampled wingbeat): the batch convolution is
+    affine in its start with the same e^(−D), so the two agree to rounding; and at λ = 0
+    nothing is kept."""
+    rng = np.random.default_rng(3)
+    lag = WagnerLag()
+    n, T = 64, 0.05
+    t = np.arange(n) * (T / n)
+    w = 2 * np.pi * t / T
+    g = np.stack([np.sin(w), 0.3 + np.cos(2 * w)], axis=1)          # Γ_qs (T, N = 2)
+    sd = np.stack([40 + 10 * np.cos(w), 25 + 5 * np.sin(w)], axis=1)  # ṡ (T, N)
+    y0 = rng.normal(size=(2, 2))
+    tt = np.append(t, T)
+    gg, ss = np.concatenate([g, g[:1]]), np.concatenate([sd, sd[:1]])
+    end = lag.convolve(tt, gg, ss, initial=y0)[-1]
+    distance = np.sum(0.5 * (ss[1:] + ss[:-1]) * (T / n), axis=0)     # trapezoid, as convolve
+    np.testing.assert_allclose(lag.periodic_start(y0, end, distance),
+                               lag.periodic_states(t, g, sd), rtol=1e-10, atol=1e-14)
+    assert not np.any(WagnerLag(scale=0.0).decay(distance))
+
+
+def test_settle_lag_restarts_until_the_start_settles_and_names_what_did_not():
+    """settle_lag on a linear lag whose motion depends weakly on the start (a contraction:
+    the periodic start of y is y* + 0.01 (y − y*)): it settles at y*, and a motion that
+    moves the periodic start as far as the start itself never settles, naming ``what``."""
+    from flight_systems.aerodynamics.terms import LAG_PASSES, settle_lag
+    lag = WagnerLag()
+    distance = np.array([30.0, 50.0])
+    e = lag.decay(distance)
+    target = np.array([[1.0, 2.0], [0.5, -1.0]])
+    calls = []
+
+    def integrate(coupling):
+        def run(y):
+            calls.append(1)
+            want = target + coupling * (y - target)     # the periodic start for this orbit
+            return e * y + (1 - e) * want, distance, y.copy()
+        return run
+
+    out, start, change = settle_lag(lag, integrate(0.01), np.zeros((2, 2)), tolerance=1e-8,
+                                    accuracy=1e-16, what="the test motion")
+    np.testing.assert_allclose(start, target, rtol=0, atol=1e-7)
+    assert change <= 1e-8 and len(calls) <= LAG_PASSES
+    with pytest.raises(ValueError, match="the test motion: the Wagner lag's periodic start did "
+                                         "not settle"):
+        settle_lag(lag, integrate(-1.0), np.zeros((2, 2)), tolerance=1e-8, accuracy=1e-16,
+                   what="the test motion")

@@ -121,6 +121,27 @@ def test_bad_input_is_refused_before_any_work():
         simulate(input_scale=-1.0)
 
 
+def test_a_lag_is_refused_named_or_chosen_by_the_regime():
+    """The map's state is the body's alone: a Wagner lag (states carried from one wingbeat
+    to the next) is refused, whether the model names it or the regime chooses it for a
+    model that leaves it out; the bundled model's named "none" passes."""
+    from dataclasses import replace
+    from flight_systems.control.closed_loop import hover_design
+    from flight_systems.control.hover import hover_model
+    from flight_systems.models.model import Model, load_model
+    base = load_model("calypte_anna_free_hover")
+    assert hover_model(base).aero_settings().circulation_lag is None
+    keep = {k: v for k, v in base.description.aerodynamics.items()
+            if k not in ("induced", "circulation_lag", "downwash_axis")}
+    left_out = Model(replace(base.description, aerodynamics=keep))
+    with pytest.raises(ValueError, match="circulation_lag .*chosen by the flight regime"):
+        simulate(model=left_out)
+    with pytest.raises(ValueError, match="circulation_lag .*named in the model"):
+        hover_design(model=base.with_aerodynamics(circulation_lag="wagner"))
+    assert hover_model(left_out.with_aerodynamics(circulation_lag="none")) \
+        .aero_settings().induced_model == "actuator_disk"       # the regime's, in hover
+
+
 def test_cli_prints_the_issue_keys_and_writes_plot_and_csv(case, capsys, tmp_path, monkeypatch):
     """The thin CLI over simulate (the module's flight stands in for a new one)."""
     import json

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from flight_systems.wingbeat import trim
+from flight_systems.wingbeat.free_body import FreeCycle
 from flight_systems.wingbeat.trim_speeds import trim_speeds
 from flight_systems.wingbeat import pipeline as wb
 from flight_systems.aerodynamics.evaluation import evaluate_surfaces
@@ -324,31 +325,73 @@ def test_bad_stored_trim_file(tmp_path, text, needle):
     assert trim.TRIMS_FILE in str(err.value)
 
 
-def test_trim_takes_the_regime_defaults_the_pipeline_takes():
-    """A model that leaves ``induced`` out is trimmed with the induced model the wingbeat
-    pipeline would choose at the same speed (the actuator disk in hover, Glauert's momentum
-    wake above J = 0.1: before, the disk at every speed); the trim carries no Wagner state,
-    so a lag the model names is refused, naming the key, before any integration."""
+def _regime_model():
+    """The free-hover hummingbird with ``induced``, ``circulation_lag`` and
+    ``downwash_axis`` left out: the flight regime chooses them."""
     from dataclasses import replace
-    from flight_systems.models.model import HOVER_ADVANCE_RATIO, Model
-    base = load_model("calypte_anna_free_hover")
+    from flight_systems.models.model import Model
+    base = load_model(NAME)
     keep = {k: v for k, v in base.description.aerodynamics.items()
             if k not in ("induced", "circulation_lag", "downwash_axis")}
-    m = Model(replace(base.description, aerodynamics=keep))
-    path = models_directory() / "calypte_anna_free_hover" / "kinematics.toml"
-    hover = trim.trim_aerodynamics(m, path, 0.0)
-    assert hover.aero_settings().induced_model == "actuator_disk"
-    assert hover.aero_settings().circulation_lag is None
+    return Model(replace(base.description, aerodynamics=keep))
+
+
+def test_trim_takes_the_regime_defaults_the_pipeline_takes():
+    """A model that leaves ``induced`` and ``circulation_lag`` out is trimmed with what the
+    wingbeat pipeline would choose at the same speed: the actuator disk in hover, Glauert's
+    momentum wake above J = 0.1 (before: the disk at every speed), Wagner's lag at
+    k >= 0.05 (before: none, or an error about times for a lag the model named)."""
+    from flight_systems.models.model import HOVER_ADVANCE_RATIO
+    m = _regime_model()
+    path = models_directory() / NAME / "kinematics.toml"
+    hover = trim.trim_aerodynamics(m, path, 0.0).aero_settings()
+    assert hover.induced_model == "actuator_disk" and hover.circulation_lag is not None
     doc = read_toml(path)
     f = KinematicParameters(doc, path.name, load_experiment(path)).frequency()
     src = kinematics_from_document(doc, path.name, path.parent, m.joint_names)
     t = np.arange(100) / (100.0 * f)
-    flap = m.flight_regime(src, f, t, 1.0)["advance_ratio"] ** -1   # mean tip speed [m/s]
+    regime = m.flight_regime(src, f, t, 1.0)
+    assert regime["circulation_lag"] == "wagner"
+    flap = 1.0 / regime["advance_ratio"]                     # mean tip speed [m/s]
     fast = trim.trim_aerodynamics(m, path, 3.0 * HOVER_ADVANCE_RATIO * flap)
     assert fast.aero_settings().induced_model == "momentum_downwash"
-    assert base.aero_settings().induced_model == "momentum_downwash"   # named: kept
-    assert trim.trim_aerodynamics(base, path, 0.0).aero_settings().induced_model \
-        == "momentum_downwash"
-    lagged = m.with_aerodynamics(circulation_lag="wagner")
-    with pytest.raises(ValueError, match="circulation_lag = 'wagner' is not allowed in a trim"):
-        trim.trim_wingbeat(model=lagged, kinematics=path)
+    named = trim.trim_aerodynamics(load_model(NAME), path, 0.0).aero_settings()
+    assert named.induced_model == "momentum_downwash" and named.circulation_lag is None
+
+
+def test_free_cycle_lag_start_is_periodic_where_its_formula_says():
+    """WagnerLag.periodic_start (the lag's linear map over the wingbeat inverted) against the
+    integration itself: restarted from it, the lag's states come back to their start; the
+    miss shrinks by two orders a restart (the orbit moves with the start), measured
+    1.4e-2 → 9.7e-5 → 4.2e-7 of the largest state from the held body's periodic start."""
+    m = trim.trim_aerodynamics(_regime_model(), models_directory() / NAME / "kinematics.toml",
+                               0.0)
+    cycle = FreeCycle(m, accuracy=1e-10)
+    src = load_kinematics(models_directory() / NAME / "kinematics.toml", m.joint_names)
+    f, bp = 1.0 / src.period, np.radians(80.0)
+    lag0, misses = None, []
+    for _ in range(3):
+        run = cycle.integrate([src], [f], bp, [np.zeros(3)], lag0s=lag0)[0]
+        scale = np.max(np.abs(run["lagT"]))
+        misses.append(np.max(np.abs(run["lagT"] - run["lag0"])) / scale)
+        lag0 = [cycle.lag.periodic_start(run["lag0"], run["lagT"], run["distance"])]
+    assert misses[0] > 1e-3                      # the held body's start is not the free one's
+    assert misses[1] < 1e-2 * misses[0] and misses[2] < 1e-5
+
+
+def test_trim_with_the_wagner_lag_is_periodic_and_balances_the_weight():
+    """The regime's lag carried through the trim: periodic body (to the tolerance) and lag
+    (its start settled), and the mean aerodynamic force equal to the weight by quadrature of
+    the force along the cycle (independent of the residual). The start is near the solution
+    (found by this trim from the stored quasi-steady one in 43 s: 37.08 Hz, against 31.75 Hz
+    for the same model quasi-steady — the lag costs lift)."""
+    g = {"frequency": 37.0832, "pitch_shift": np.radians(4.004),
+         "pitch_phase": np.radians(16.527), "v_x": 0.0901, "v_z": -0.0103, "v_pitch": -2.635}
+    r = trim.trim_wingbeat(model=_regime_model(), tolerance=1e-7, accuracy=1e-8, samples=32,
+                           initial_guess=g)
+    assert r.periodicity_error <= 1e-7
+    assert r.lag_periodicity is not None and r.lag_periodicity <= 1e-6
+    assert r.mean_force_per_weight["z"] == pytest.approx(1.0, abs=1e-6)
+    assert abs(r.mean_force_per_weight["x"]) < 1e-6
+    assert json.loads(json.dumps(r.summary(), allow_nan=False))["lag_periodicity"] \
+        == r.lag_periodicity
