@@ -133,7 +133,8 @@ def trim_units(s: dict) -> dict:
     rates = {k: ("m/s" if k in ("x", "y", "z") else "rad/s") for k in s["initial_velocity"]}
     return {"solved": {k: _solved_unit(k) for k in s["solved"]},
             "initial_velocity": rates, "periodicity_error": "-",
-            "mean_force_per_weight": "-", "iterations": "integrations"}
+            "mean_force_per_weight": "-", "iterations": "integrations",
+            "lag_periodicity": "-"}
 
 
 def format_trim(s: dict) -> str:
@@ -150,6 +151,8 @@ def format_trim(s: dict) -> str:
         lines.append(f"  {'initial rate of ' + k + ' [' + unit + ']':32s} {v:+.4g}")
     F = dict(zip("xyz", denoise([s["mean_force_per_weight"][c] for c in "xyz"])))
     lines.append(f"  {'periodicity error [-]':32s} {s['periodicity_error']:.2e}")
+    if s.get("lag_periodicity") is not None:   # a Wagner lag: its start's last move
+        lines.append(f"  {'lag start settled to [-]':32s} {s['lag_periodicity']:.2e}")
     lines.append(f"  {'mean force / weight [-]':32s} x {F['x']:+.2e}  y {F['y']:+.2e}  "
                  f"z {F['z']:.9f}")
     P = s["power_w_per_kg"]

@@ -395,3 +395,6 @@ def test_trim_with_the_wagner_lag_is_periodic_and_balances_the_weight():
     assert abs(r.mean_force_per_weight["x"]) < 1e-6
     assert json.loads(json.dumps(r.summary(), allow_nan=False))["lag_periodicity"] \
         == r.lag_periodicity
+    from flight_systems.cli.trim import format_trim, trim_units
+    assert "lag start settled to [-]" in format_trim(r.summary())
+    assert trim_units(r.summary())["lag_periodicity"] == "-"
