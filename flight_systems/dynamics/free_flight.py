@@ -450,10 +450,94 @@ def integrate_free_coordinates(add_model, source: KinematicsSource, duration: fl
 FREE_BODY_METHOD = "RK45"
 
 
+class FreeCoordinateEquations:
+    """The free-coordinate equations of a finalized plant whose prescribed joints follow a
+    kinematics source, shared by the free-body integrators
+    (:func:`integrate_free_aerodynamic_states`,
+    :func:`~flight_systems.wingbeat.paths.free_batch_series`): the state is
+    y = [q_f; v_f; Wagner states], the prescribed joints read from ``sample`` at each
+    instant, and the free accelerations solve the driver's split equations
+    M_ff v̇_f = −b_f − M_fp q̈_p (b: Drake's inverse dynamics at v̇ = 0 under the force
+    elements and the generalized forces the caller adds), q̇_f = N(q) v_f.
+
+    plant: finalized; joint_names: the prescribed joints; sample: t [s] -> (q, q̇, q̈) of
+    those joints (1-D, in ``joint_names`` order); lag: a
+    :class:`~flight_systems.aerodynamics.terms.WagnerLag` whose states (``lag_elements``,
+    k) ride along (None: none). The context :attr:`ctx` holds the state last set; its
+    :attr:`q`, :attr:`v` mirror it."""
+
+    def __init__(self, plant, joint_names, sample, *, lag=None, lag_elements: int = 0):
+        from pydrake.multibody.tree import MultibodyForces
+
+        self.plant, self.sample = plant, sample
+        self.ctx = plant.CreateDefaultContext()
+        self.nq, self.nv = plant.num_positions(), plant.num_velocities()
+        self.qp, self.vp = joint_indices(plant, joint_names)
+        self.qf = complement(self.nq, self.qp)
+        self.split = SplitEquations.of_plant(plant, self.vp)
+        self.vf = self.split.free
+        self.applied = MultibodyForces(plant)
+        self.q = plant.GetPositions(self.ctx).copy()
+        self.v = plant.GetVelocities(self.ctx).copy()
+        self.lag = lag
+        self.lag_shape = (int(lag_elements), lag.states_per_element) if lag else (0, 0)
+        self.nf = self.qf.size + self.vf.size
+        self._zero = np.zeros(self.nv)
+
+    def start(self, lag_state=None) -> np.ndarray:
+        """y at the context's state (set the plant's initial state on :attr:`ctx` first),
+        with the lag's states ``lag_state`` (N, k) (None: zero)."""
+        self.q[:] = self.plant.GetPositions(self.ctx)
+        self.v[:] = self.plant.GetVelocities(self.ctx)
+        y = [self.q[self.qf], self.v[self.vf]]
+        if self.lag is not None:
+            y.append(np.zeros(self.lag_shape[0] * self.lag_shape[1]) if lag_state is None
+                     else np.asarray(lag_state, float).ravel())
+        return np.concatenate(y)
+
+    def set_state(self, t: float, y) -> np.ndarray:
+        """Set the context to the prescribed joints' state at t and the free part of y;
+        returns v̇ with the prescribed accelerations and v̇_f = 0 (what the added-mass term
+        sees: the free body's own acceleration would close an algebraic loop)."""
+        qd, vd, ad = self.sample(t)
+        self.q[self.qp], self.q[self.qf] = qd, y[:self.qf.size]
+        self.v[self.vp], self.v[self.vf] = vd, y[self.qf.size:self.nf]
+        self.plant.SetPositions(self.ctx, self.q)
+        self.plant.SetVelocities(self.ctx, self.v)
+        vdot = np.zeros(self.nv)
+        vdot[self.vp] = ad
+        return vdot
+
+    def lag_state(self, y):
+        """The Wagner states (N, k) in y, or None without a lag."""
+        return None if self.lag is None else y[self.nf:].reshape(self.lag_shape)
+
+    def solve(self, vdot, generalized_force) -> np.ndarray:
+        """v̇ with its free part solved under the force elements and ``generalized_force``
+        (nv,) [N, N m] (written into ``vdot``, which is returned)."""
+        plant, applied = self.plant, self.applied
+        applied.SetZero()
+        plant.CalcForceElementsContribution(self.ctx, applied)
+        applied.mutable_generalized_forces()[:] += generalized_force
+        bias = plant.CalcInverseDynamics(self.ctx, self._zero, applied)
+        self.split.free_accelerations(plant.CalcMassMatrix(self.ctx), bias, vdot)
+        return vdot
+
+    def rates(self, vdot, y, aero=None) -> np.ndarray:
+        """dy/dt at the context's state y: [N(q) v_f; v̇_f; with a lag, its dy/dt from
+        ``aero``'s circulation_qs and semichord_rate (an evaluate_surfaces result)]."""
+        out = [self.plant.MapVelocityToQDot(self.ctx, self.v)[self.qf], vdot[self.vf]]
+        if self.lag is not None:
+            out.append(self.lag.derivatives(aero.circulation_qs, aero.semichord_rate,
+                                            self.lag_state(y)).ravel())
+        return np.concatenate(out)
+
+
 def integrate_free_aerodynamic_states(plant, source: KinematicsSource, joint_names, t, *,
                                       surfaces, segments, settings, root, accuracy: float,
                                       x0, twist=None, vertical_force=None,
-                                      deadline=None, what: str = "the free body") -> dict:
+                                      deadline=None, what: str = "the free body",
+                                      lag_state=None) -> dict:
     """The body free under blade-element aerodynamics, integrating only the free
     coordinates (second route to the Diagram's: the same equations as
     :class:`~flight_systems.dynamics.driver.PrescribedMotionDriver` on the plant, the
@@ -481,33 +565,36 @@ def integrate_free_aerodynamic_states(plant, source: KinematicsSource, joint_nam
     part is replaced by the source's); twist: None or a callable t -> (θ, θ̇) (n, channels);
     vertical_force: None or a callable t -> F [N] (induced power); deadline: a
     :class:`~flight_systems.util.limits.Deadline` checked (and logging progress) at every
-    derivative. Returns {"states": (n, nq + nv) plant states at t, "rhs_evaluations",
-    "unconverged_wake": None or (first t [s], largest last change [m/s], count)}. SI units.
+    derivative; lag_state: with a Wagner lag in ``settings``, its states (N, k) at t[0]
+    [m²/s] (None: zero), integrated with the free coordinates (:class:`FreeCoordinateEquations`).
+    Returns {"states": (n, nq + nv) plant states at t, "lag_states" (n, N, k) or None,
+    "rhs_evaluations", "unconverged_wake": None or (first t [s], largest last change [m/s],
+    count)}. SI units.
     """
-    from pydrake.multibody.tree import JacobianWrtVariable, MultibodyForces
+    from pydrake.multibody.tree import JacobianWrtVariable
     from scipy.integrate import solve_ivp
 
     from ..aerodynamics.evaluation import evaluate_surfaces
     from ..aerodynamics.surfaces import SurfaceMotion
 
     t = np.asarray(t, float)
-    ctx = plant.CreateDefaultContext()
-    nq, nv = plant.num_positions(), plant.num_velocities()
     cols = [source.joint_names.index(j) for j in joint_names]
-    qp, vp = joint_indices(plant, joint_names)
-    qf = complement(nq, qp)
-    split = SplitEquations.of_plant(plant, vp)
-    vf = split.free
+    lag = settings.circulation_lag if settings is not None and surfaces else None
+
+    def sample(tk):
+        qd, vd, ad = source.evaluate(np.array([tk]))
+        return qd[0, cols], vd[0, cols], ad[0, cols]
+
+    eq = FreeCoordinateEquations(plant, joint_names, sample, lag=lag,
+                                 lag_elements=sum(s.count for s in surfaces))
+    ctx, nq, nv = eq.ctx, eq.nq, eq.nv
     bodies = [plant.GetBodyByName(x.body) for x in list(surfaces) + list(segments)]
     body_index = [int(b.index()) for b in bodies]
     frames = [b.body_frame() for b in bodies]
     channels = [s.twist_channel for s in surfaces] + [None] * len(segments)
     nb, ns = len(bodies), len(surfaces)
     world = plant.world_frame()
-    applied = MultibodyForces(plant)
-    x0 = np.asarray(x0, float)
-    q, v = x0[:nq].copy(), x0[nq:].copy()
-    vdot, zero_nv, zero3 = np.zeros(nv), np.zeros(nv), np.zeros(3)
+    zero3 = np.zeros(3)
     wrench = np.empty((nb, 6))
     J = np.empty((nb, 6, nv))
     state = {"wake": None, "unconverged": None, "count": 0}
@@ -517,17 +604,10 @@ def integrate_free_aerodynamic_states(plant, source: KinematicsSource, joint_nam
         if deadline is not None:
             deadline.check(f"{what}: t = {tk:.4g} s of {t[-1]:.4g} s reached in "
                            f"{state['count']} derivative evaluations")
-        tt = np.array([tk])
-        qd, vd, ad = source.evaluate(tt)
-        q[qp], q[qf] = qd[0, cols], y[:qf.size]
-        v[vp], v[vf] = vd[0, cols], y[qf.size:]
-        plant.SetPositions(ctx, q)
-        plant.SetVelocities(ctx, v)
-        vdot[:] = 0.0
-        vdot[vp] = ad[0, cols]
-        applied.SetZero()
-        plant.CalcForceElementsContribution(ctx, applied)
+        vdot = eq.set_state(tk, y)
+        f, res = np.zeros(nv), None
         if nb:
+            tt = np.array([tk])
             A = plant.CalcSpatialAccelerationsFromVdot(ctx, vdot)
             tw, twr = twist(tt) if twist is not None else (None, None)
             motions = []
@@ -549,28 +629,28 @@ def integrate_free_aerodynamic_states(plant, source: KinematicsSource, joint_nam
                 list(surfaces), motions[:ns], settings, supplied, body_segments=list(segments),
                 body_motions=motions[ns:],
                 root_rotation=plant.EvalBodyPoseInWorld(ctx, root).rotation().matrix(),
-                downwash_guess=state["wake"], unconverged_wake="return", wake_jump="blend")
+                downwash_guess=state["wake"], unconverged_wake="return", wake_jump="blend",
+                lag_state=eq.lag_state(y))
             state["wake"] = res.downwash
             if res.wake_residual >= settings.wake_tolerance:
                 first, worst, n = state["unconverged"] or (tk, 0.0, 0)
                 state["unconverged"] = (first, max(worst, res.wake_residual), n + 1)
             wrench[:ns, :3], wrench[:ns, 3:] = res.surface_moment, res.surface_force
             wrench[ns:, :3], wrench[ns:, 3:] = 0.0, res.body_force
-            applied.mutable_generalized_forces()[:] += np.einsum("bkv,bk->v", J, wrench)
-        bias = plant.CalcInverseDynamics(ctx, zero_nv, applied)
-        split.free_accelerations(plant.CalcMassMatrix(ctx), bias, vdot)
-        return np.concatenate([plant.MapVelocityToQDot(ctx, v)[qf], vdot[vf]])
+            f = np.einsum("bkv,bk->v", J, wrench)
+        return eq.rates(eq.solve(vdot, f), y, res)
 
-    qd, vd, _ = source.evaluate(t[:1])
-    q[qp], v[vp] = qd[0, cols], vd[0, cols]
-    y0 = np.concatenate([q[qf], v[vf]])
+    plant.SetPositionsAndVelocities(ctx, np.asarray(x0, float))
+    y0 = eq.start(lag_state)
     sol = solve_ivp(rhs, (t[0], t[-1]), y0, method=FREE_BODY_METHOD, t_eval=t,
                     rtol=accuracy, atol=accuracy)
     if not sol.success:
         raise ValueError(f"{what}: the free-coordinate integration failed: {sol.message}")
     qd, vd, _ = source.evaluate(t)
-    states = np.tile(np.concatenate([q, v]), (t.size, 1))
-    states[:, qp], states[:, nq + vp] = qd[:, cols], vd[:, cols]
-    states[:, qf], states[:, nq + vf] = sol.y[:qf.size].T, sol.y[qf.size:].T
+    states = np.tile(np.concatenate([eq.q, eq.v]), (t.size, 1))
+    states[:, eq.qp], states[:, nq + eq.vp] = qd[:, cols], vd[:, cols]
+    states[:, eq.qf], states[:, nq + eq.vf] = sol.y[:eq.qf.size].T, sol.y[eq.qf.size:eq.nf].T
     return {"states": states, "rhs_evaluations": int(sol.nfev),
+            "lag_states": (None if lag is None
+                           else sol.y[eq.nf:].T.reshape((t.size,) + eq.lag_shape)),
             "unconverged_wake": state["unconverged"]}

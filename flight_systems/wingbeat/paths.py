@@ -16,7 +16,7 @@ from ..aerodynamics.evaluation import evaluate_surfaces
 from ..aerodynamics.instant import InstantLoads
 from ..aerodynamics.surfaces import FORCE_COMPONENTS, POWER_COMPONENTS, SurfaceMotion
 from ..aerodynamics.system import BladeElementAerodynamics
-from ..dynamics.driver import TORQUE_PARTS, SplitEquations, complement, joint_indices
+from ..dynamics.driver import TORQUE_PARTS, joint_indices
 from ..dynamics.held_tree import HeldTree, unsupported_joints
 from ..kinematics import KinematicsSource
 from ..models.model import Model
@@ -421,10 +421,11 @@ def free_batch_series(model: Model, source, condition, t, accuracy: float,
     """The body free without a Diagram: scipy (``integrator``: DOP853 or RK45, rtol
     ``accuracy``, atol 1e-3 of it) integrates the free coordinates alone,
     M_ff v̇_f = −b_f − M_fp q̈_p with b the inverse dynamics at v̇ = 0 under gravity and the
-    aerodynamic generalized forces (the driver's split equations), the prescribed joints
-    following the source exactly; then every output is evaluated at the integrated state.
-    The added-mass term sees the prescribed accelerations with v̇_f = 0, as in the Diagram.
-    With a Wagner lag (``circulation_lag``) its states are integrated with the free
+    aerodynamic generalized forces (the driver's split equations,
+    :class:`~flight_systems.dynamics.free_flight.FreeCoordinateEquations`), the prescribed
+    joints following the source exactly; then every output is evaluated at the integrated
+    state. The added-mass term sees the prescribed accelerations with v̇_f = 0, as in the
+    Diagram. With a Wagner lag (``circulation_lag``) its states are integrated with the free
     coordinates, dy/dt of :meth:`~flight_systems.aerodynamics.terms.WagnerLag.derivatives`
     along the free body's own element velocities, starting from rest or (``wagner_start =
     "periodic"``) at the held body's periodic states (:func:`periodic_lag_state`, as the
@@ -434,44 +435,29 @@ def free_batch_series(model: Model, source, condition, t, accuracy: float,
     from pydrake.math import RigidTransform
     from scipy.integrate import solve_ivp
 
+    from ..dynamics.free_flight import FreeCoordinateEquations
+
     plant = free_plant(model, condition)
-    ctx = plant.CreateDefaultContext()
-    nq, nv = plant.num_positions(), plant.num_velocities()
     names = model.joint_names
     src_cols = [source.joint_names.index(j) for j in names]
-    qp, vp = joint_indices(plant, names)
-    qf = complement(nq, qp)
-    split = SplitEquations.of_plant(plant, vp)
-    vf = split.free
     surfaces, segments = model.lifting_surfaces(), model.body_segments()
     bodies = [plant.GetBodyByName(x.body) for x in surfaces + segments]
     settings = model.aero_settings() if bodies else None
     lag = settings.circulation_lag if settings is not None and surfaces else None
-    lag_shape = (0, 0) if lag is None else (sum(s.count for s in surfaces),
-                                            lag.states_per_element)
-    n_lag = lag_shape[0] * lag_shape[1]
-    world = plant.world_frame()
-    none, applied = MultibodyForces(plant), MultibodyForces(plant)
-    root = plant.GetBodyByName(model.description.root)
-    plant.SetFreeBodyPose(ctx, root, RigidTransform(condition.X_WB().rotation(), np.zeros(3)))
-    plant.SetFreeBodySpatialVelocity(ctx, root, SpatialVelocity(condition.angular_velocity_W,
-                                                                condition.flight_velocity))
-    q, v = plant.GetPositions(ctx).copy(), plant.GetVelocities(ctx).copy()
-
     # one instant at a time: the source's scalar path (a duck-typed source without one: its
     # evaluate's row)
     evaluate_at = getattr(source, "evaluate_at", None) or (
         lambda tk: tuple(x[0] for x in source.evaluate(np.array([tk]))))
-
-    def set_state(tk, y):
-        qd, vd, ad = evaluate_at(tk)
-        q[qp], q[qf] = qd[src_cols], y[:qf.size]
-        v[vp], v[vf] = vd[src_cols], y[qf.size:qf.size + vf.size]
-        plant.SetPositions(ctx, q)
-        plant.SetVelocities(ctx, v)
-        vdot = np.zeros(nv)
-        vdot[vp] = ad[src_cols]
-        return vdot
+    eq = FreeCoordinateEquations(plant, names,
+                                 lambda tk: tuple(x[src_cols] for x in evaluate_at(tk)),
+                                 lag=lag, lag_elements=sum(s.count for s in surfaces))
+    ctx, nq, nv, qp, vp, q, v = eq.ctx, eq.nq, eq.nv, eq.qp, eq.vp, eq.q, eq.v
+    world = plant.world_frame()
+    none = MultibodyForces(plant)
+    root = plant.GetBodyByName(model.description.root)
+    plant.SetFreeBodyPose(ctx, root, RigidTransform(condition.X_WB().rotation(), np.zeros(3)))
+    plant.SetFreeBodySpatialVelocity(ctx, root, SpatialVelocity(condition.angular_velocity_W,
+                                                                condition.flight_velocity))
 
     # the surfaces' loads at one instant in one pass over their elements (the same equations
     # as evaluate_surfaces, to rounding) where the settings allow; else evaluate_surfaces
@@ -500,14 +486,14 @@ def free_batch_series(model: Model, source, condition, t, accuracy: float,
         body_force = np.zeros((0, 3))
         f = generalized_aerodynamic_forces(J[:, None], M[:, None], F[:, None],
                                            body_force[:, None])[0]
-        return M, F, body_force, f
+        return M, F, body_force, f, None
 
     def aero(tk, vdot, lag_state=None):
-        """Surface and segment wrenches and their generalized forces at the context's state
-        (with a lag, its states ``lag_state`` (N_total, k); the lag's derivatives are
-        left in ``lag_rate``)."""
+        """Surface and segment wrenches, their generalized forces and the evaluate_surfaces
+        result (None from InstantLoads) at the context's state (with a lag, its states
+        ``lag_state`` (N_total, k))."""
         if not bodies:
-            return np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(nv)
+            return np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(nv), None
         if instant is not None:
             return instant_aero(tk, vdot)
         tw, twr = twist_series(model, source, np.array([tk]))
@@ -532,37 +518,23 @@ def free_batch_series(model: Model, source, condition, t, accuracy: float,
                                 body_motions=motions[k:],
                                 root_rotation=plant.EvalBodyPoseInWorld(ctx, root).rotation().matrix(),
                                 lag_state=lag_state)
-        if lag is not None:   # Wagner's states move with the body (WagnerLag.derivatives)
-            lag_rate[:] = lag.derivatives(res.circulation_qs, res.semichord_rate,
-                                          lag_state).ravel()
         f = generalized_aerodynamic_forces(np.array(J)[:, None], res.surface_moment[:, None],
                                            res.surface_force[:, None],
                                            res.body_force[:, None])[0]
-        return res.surface_moment, res.surface_force, res.body_force, f
+        return res.surface_moment, res.surface_force, res.body_force, f, res
 
-    lag_rate = np.zeros(n_lag)
-
-    def accelerations(tk, vdot, y):
-        """v̇ with the free part solved; the aerodynamics see v̇_f = 0 (added mass)."""
-        loads = aero(tk, vdot.copy(), None if lag is None else y[nf:].reshape(lag_shape))
-        f = loads[3]
-        applied.SetZero()
-        plant.CalcForceElementsContribution(ctx, applied)
-        applied.mutable_generalized_forces()[:] += f
-        bias = plant.CalcInverseDynamics(ctx, np.zeros(nv), applied)
-        split.free_accelerations(plant.CalcMassMatrix(ctx), bias, vdot)
-        return vdot, loads
+    def accelerations(tk, y):
+        """v̇ with the free part solved, and the loads; the aerodynamics see v̇_f = 0."""
+        vdot = eq.set_state(tk, y)
+        loads = aero(tk, vdot.copy(), eq.lag_state(y))
+        return eq.solve(vdot, loads[3]), loads
 
     def rhs(tk, y):
-        vdot, _ = accelerations(tk, set_state(tk, y), y)
-        return np.concatenate([plant.MapVelocityToQDot(ctx, v)[qf], vdot[vf], lag_rate])
+        vdot, loads = accelerations(tk, y)
+        return eq.rates(vdot, y, loads[4])
 
-    nf = qf.size + vf.size
-    y0 = np.concatenate([q[qf], v[vf]])
-    if lag is not None:   # from rest, or the held body's periodic states (as the Diagram)
-        y0 = np.concatenate([y0, (periodic_lag_state(model, source, condition, t,
-                                                     vertical_force).ravel()
-                                  if lag.start == "periodic" else np.zeros(n_lag))])
+    y0 = eq.start(None if lag is None or lag.start != "periodic" else
+                  periodic_lag_state(model, source, condition, t, vertical_force))
     sol = solve_ivp(rhs, (t[0], t[-1]), y0, method=integrator, t_eval=t, rtol=accuracy,
                     atol=accuracy * 1e-3)
     if not sol.success:
@@ -575,10 +547,8 @@ def free_batch_series(model: Model, source, condition, t, accuracy: float,
            "hinge": np.empty((n, len(model.wings))), "body_position": np.empty((n, 3)),
            "q": np.empty((n, J)), "v": np.empty((n, J)), "a": np.empty((n, J))}
     states = np.empty((n, nq + nv))
-    lag_states = np.empty((n,) + lag_shape)
     for k, (tk, y) in enumerate(zip(sol.t, sol.y.T)):
-        vdot, (M_s, F_s, F_b, f) = accelerations(tk, set_state(tk, y), y)
-        lag_states[k] = y[nf:].reshape(lag_shape)
+        vdot, (M_s, F_s, F_b, f, _) = accelerations(tk, y)
         parts = {"inertial": plant.CalcInverseDynamics(ctx, vdot, none),
                  "gravity": -plant.CalcGravityGeneralizedForces(ctx), "aerodynamic": -f,
                  "applied": np.zeros(nv)}
@@ -594,7 +564,7 @@ def free_batch_series(model: Model, source, condition, t, accuracy: float,
         states[k] = np.concatenate([q, v])
     out["extra"] = {"state": states, "rhs_evaluations": sol.nfev, "tracking_error_rad": 0.0}
     if lag is not None:
-        out["extra"]["lag_states"] = lag_states
+        out["extra"]["lag_states"] = sol.y[eq.nf:].T.reshape((n,) + eq.lag_shape)
     return out
 
 
@@ -806,8 +776,8 @@ def prescribed_states(plant, model, source, t, base_state=None):
     return states
 
 
-#: How :func:`diagram_series` integrates the body free without a Wagner lag (not scipy's
-#: methods of the batch path, :data:`flight_systems.wingbeat.pipeline.FREE_INTEGRATORS`).
+#: How :func:`diagram_series` integrates the body free (not scipy's methods of the batch
+#: path, :data:`flight_systems.wingbeat.pipeline.FREE_INTEGRATORS`).
 FREE_BODY_ROUTES = ("free_coordinates", "simulator")
 
 
@@ -815,14 +785,15 @@ def diagram_series(model: Model, source, condition, body: str, t, frequency,
                    accuracy: float, vertical_force=None,
                    free_integrator: str = "free_coordinates") -> dict:
     """The Diagram's series at the sample times ``t`` [s] (module docstring of
-    :mod:`flight_systems.wingbeat.pipeline`). With the body free and no Wagner lag state,
-    ``free_integrator`` says how the plant states at ``t`` are found before the Diagram's
+    :mod:`flight_systems.wingbeat.pipeline`). With the body free, ``free_integrator`` says
+    how the plant states (and a Wagner lag's) at ``t`` are found before the Diagram's
     outputs are evaluated along them: "free_coordinates" (default) integrates the free
     coordinates alone on the Diagram's plant, the prescribed joints following the source
-    exactly (:func:`~flight_systems.dynamics.free_flight.integrate_free_aerodynamic_states`:
-    the driver's equations, no tracking error); "simulator" integrates the whole plant
+    exactly, with the lag's states from the Diagram's own start
+    (:func:`~flight_systems.dynamics.free_flight.integrate_free_aerodynamic_states`:
+    the driver's equations, no tracking error); "simulator" integrates the whole Diagram
     state with Drake's Simulator (RK5, target accuracy ``accuracy``), as before; the two
-    agree to the integrators' accuracy (tests/wingbeat/test_pipeline.py)."""
+    agree to the integrators' accuracy (tests/wingbeat/test_pipeline.py, test_paths.py)."""
     from pydrake.math import RigidTransform
     from pydrake.multibody.math import SpatialVelocity
     from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
@@ -840,7 +811,7 @@ def diagram_series(model: Model, source, condition, body: str, t, frequency,
         ctx = wd.diagram.CreateDefaultContext()
         states = prescribed_states(wd.plant, model, source, t)
         extra, aero_states = {}, None
-    elif not lagged and free_integrator == "free_coordinates":
+    elif body != "held" and free_integrator == "free_coordinates":
         from ..dynamics.free_flight import integrate_free_aerodynamic_states
 
         plant = wd.plant
@@ -852,6 +823,9 @@ def diagram_series(model: Model, source, condition, body: str, t, frequency,
             condition.angular_velocity_W, condition.flight_velocity))
         twist = bool(model.twist_channels) and source.twist_count == model.twist_channels
         aero = wd.aerodynamics
+        # a lag starts where the Diagram's own state does (build_diagram: rest or periodic)
+        lag0 = (aero.GetMyContextFromRoot(wd.diagram.CreateDefaultContext())
+                .get_continuous_state_vector().CopyToVector() if lagged else None)
         run = integrate_free_aerodynamic_states(
             plant, source, model.joint_names, t,
             surfaces=aero.surfaces if aero is not None else [],
@@ -862,8 +836,12 @@ def diagram_series(model: Model, source, condition, body: str, t, frequency,
             # its progress every PROGRESS_SECONDS (this module's name: a test shortens it)
             deadline=Deadline(simulation_deadline().seconds, "time_budget",
                               progress_every=PROGRESS_SECONDS),
-            what=f"the {body} body's wingbeat of {model.name!r}")
-        states, aero_states = run["states"], None
+            what=f"the {body} body's wingbeat of {model.name!r}",
+            lag_state=None if lag0 is None else lag0.reshape(-1, aero.settings.circulation_lag
+                                                             .states_per_element))
+        states = run["states"]
+        aero_states = (None if run["lag_states"] is None
+                       else [x.ravel() for x in run["lag_states"]])
         extra = {"rhs_evaluations": run["rhs_evaluations"]}
         if aero is not None and run["unconverged_wake"] is not None:
             aero.unconverged_wake = run["unconverged_wake"]

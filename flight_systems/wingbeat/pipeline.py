@@ -11,14 +11,15 @@ returns a :class:`WingbeatResult`. Two methods give the same numbers (a test che
   (:func:`~flight_systems.aerodynamics.evaluation.evaluate_surfaces`, or in blocks of samples
   by :func:`~flight_systems.aerodynamics.blocked.evaluate_surfaces_blocked` when the samples
   are independent and it carries every term asked for: the same numbers, less memory); body free, scipy's DOP853 on the free coordinates alone
-  (the driver's split mass-matrix equations, no Diagram);
+  (the driver's split mass-matrix equations, no Diagram; a Wagner lag's states with them);
 - ``method="diagram"``: the Drake Diagram — :class:`KinematicsSourceSystem` →
   :class:`PrescribedMotionDriver` → MultibodyPlant, with :class:`BladeElementAerodynamics`
   on the plant's applied-force port — evaluated at the sample times (body held: the state
   is the prescription, nothing to integrate) or evaluated along the integrated state (body
   free: the free coordinates alone integrated on the Diagram's plant, the prescribed joints
-  on their prescription, :func:`~flight_systems.dynamics.free_flight.integrate_free_aerodynamic_states`;
-  with a Wagner lag state, Drake's Simulator on the whole Diagram; ``diagram_series(...,
+  on their prescription, a Wagner lag's states with them,
+  :func:`~flight_systems.dynamics.free_flight.integrate_free_aerodynamic_states`; body held
+  with a lag, Drake's Simulator on the lag's states; ``diagram_series(...,
   free_integrator="simulator")`` is the Simulator route throughout, which a test checks the
   first against).
 

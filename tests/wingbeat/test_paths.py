@@ -94,25 +94,39 @@ def test_diagram_lag_state_starts_where_the_lag_says():
     assert not np.any(ctx.get_continuous_state_vector().CopyToVector())
 
 
-def test_free_batch_path_carries_the_lag_as_the_diagram_does():
-    """The body free: with the lag chosen by the flight regime (as on the held paths), the
-    batch path integrates Wagner's states with the free coordinates (scipy DOP853), the
-    Diagram with the whole plant (Drake's RK5): a second integrator and a second
-    implementation of the lag's equations. Measured on this hummingbird: forces 1.4e-4 of
-    the peak apart, the body's path 4.3e-7 m of its 1.4 mm, the lag 27 % of the peak force."""
-    from flight_systems.wingbeat.pipeline import simulate
+def test_free_paths_carry_the_lag_as_the_simulator_does():
+    """The body free with the lag chosen by the flight regime (as on the held paths): the
+    batch path (scipy DOP853 on the free coordinates and Wagner's states) and the Diagram's
+    default route (scipy RK45, the same equations, the Diagram's own lag start) against
+    Drake's Simulator on the whole Diagram (RK5; the lag as the aerodynamics system's
+    continuous state: a second implementation of its equations). Measured on this
+    hummingbird against the Simulator: forces 1.4e-4 (batch) and 3.8e-4 (Diagram, rtol 1e-6)
+    of the peak apart, the body's path 4.3e-7 and 5.2e-7 m of its 1.4 mm; the lag is 27 % of
+    the peak force."""
+    from flight_systems.wingbeat import paths
+    from flight_systems.wingbeat.pipeline import (FlightCondition, induced_power_force,
+                                                  kinematics_and_experiment, simulate)
     model = _regime_lag_model()
     batch = simulate(model=model, samples=50, body="free", accuracy=1e-8)
-    diagram = simulate(model=model, samples=50, body="free", method="diagram", accuracy=1e-6)
     quasi = simulate(model=model.with_aerodynamics(circulation_lag="none"), samples=50,
                      body="free", accuracy=1e-8)
-    fb, fd, fq = (r.surface_force for r in (batch, diagram, quasi))
+    src, experiment = kinematics_and_experiment(model)
+    f = src.wingbeat_frequency
+    t = np.arange(50) / (50 * f)
+    c = FlightCondition(**experiment)
+    m = model.with_regime_defaults(src, f, t, c.speed, periodic=True)   # as simulate does
+    assert m.aero_settings().circulation_lag is not None
+    trace = induced_power_force(m, f)[1]
+    fast, ref = (paths.diagram_series(m, src, c, "free", t, f, 1e-6, trace,
+                                      free_integrator=k)
+                 for k in ("free_coordinates", "simulator"))
+    fb, fq = batch.surface_force, quasi.surface_force
     peak = np.max(np.abs(fb))
     assert np.max(np.abs(fq - fb)) > 0.1 * peak          # the lag is on and matters
-    assert np.max(np.abs(fd - fb)) < 2e-3 * peak
-    path = np.max(np.abs(batch.body_position))
+    path = np.max(np.abs(ref["body_position"]))
     assert path > 1e-4
-    np.testing.assert_allclose(diagram.body_position, batch.body_position, rtol=0,
-                               atol=1e-2 * path)
-    for k, v in batch.summary()["power_w_per_kg"].items():
-        assert diagram.summary()["power_w_per_kg"][k] == pytest.approx(v, rel=1e-4), k
+    for got in (fb, fast["surface_force"]):
+        assert np.max(np.abs(got - ref["surface_force"])) < 2e-3 * peak
+    for got in (batch.body_position, fast["body_position"]):
+        np.testing.assert_allclose(got, ref["body_position"], rtol=0, atol=1e-2 * path)
+    assert fast["extra"]["tracking_error_rad"] == 0.0 < ref["extra"]["tracking_error_rad"]
