@@ -165,7 +165,9 @@ class WagnerLag:
         periodic solution of a series sampled uniformly over whole periods, t_k = t_0 + k Δt,
         closing one step after its last sample: no transient, :meth:`periodic_states`). A
         Diagram built by :func:`flight_systems.wingbeat.paths.build_diagram` starts its
-        states the same way (with "periodic", the held batch path's periodic states).
+        states the same way (with "periodic", the held batch path's periodic states); the
+        free-body paths and the trim, whose motion the lag moves, settle "periodic" by
+        restarts (:func:`settle_lag`).
     """
 
     scale: float = 1.0

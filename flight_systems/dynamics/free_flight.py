@@ -463,7 +463,9 @@ class FreeCoordinateEquations:
     plant: finalized; joint_names: the prescribed joints; sample: t [s] -> (q, q̇, q̈) of
     those joints (1-D, in ``joint_names`` order); lag: a
     :class:`~flight_systems.aerodynamics.terms.WagnerLag` whose states (``lag_elements``,
-    k) ride along (None: none). The context :attr:`ctx` holds the state last set; its
+    k) ride along, followed by the distance S = ∫ṡ dt each element has travelled
+    [semichords] (what :meth:`~flight_systems.aerodynamics.terms.WagnerLag.periodic_start`
+    needs); None: neither. The context :attr:`ctx` holds the state last set; its
     :attr:`q`, :attr:`v` mirror it."""
 
     def __init__(self, plant, joint_names, sample, *, lag=None, lag_elements: int = 0):
@@ -493,7 +495,15 @@ class FreeCoordinateEquations:
         if self.lag is not None:
             y.append(np.zeros(self.lag_shape[0] * self.lag_shape[1]) if lag_state is None
                      else np.asarray(lag_state, float).ravel())
+            y.append(np.zeros(self.lag_shape[0]))          # the distance travelled
         return np.concatenate(y)
+
+    def restart(self, y, lag_state) -> np.ndarray:
+        """A copy of y with the lag's states ``lag_state`` (N, k) and the distances zero."""
+        y = np.array(y, dtype=float)
+        y[self.nf:] = 0.0
+        y[self.nf:self.nf + self.lag_shape[0] * self.lag_shape[1]] = np.ravel(lag_state)
+        return y
 
     def set_state(self, t: float, y) -> np.ndarray:
         """Set the context to the prescribed joints' state at t and the free part of y;
@@ -509,8 +519,18 @@ class FreeCoordinateEquations:
         return vdot
 
     def lag_state(self, y):
-        """The Wagner states (N, k) in y, or None without a lag."""
-        return None if self.lag is None else y[self.nf:].reshape(self.lag_shape)
+        """The Wagner states (N, k) in y (..., last axis the state), or None without a lag."""
+        if self.lag is None:
+            return None
+        y = np.asarray(y)
+        n = self.lag_shape[0] * self.lag_shape[1]
+        return y[..., self.nf:self.nf + n].reshape(y.shape[:-1] + self.lag_shape)
+
+    def distance(self, y):
+        """The distance S (N,) [semichords] each element has travelled in y, or None."""
+        if self.lag is None:
+            return None
+        return np.asarray(y)[..., self.nf + self.lag_shape[0] * self.lag_shape[1]:]
 
     def solve(self, vdot, generalized_force) -> np.ndarray:
         """v̇ with its free part solved under the force elements and ``generalized_force``
@@ -530,6 +550,7 @@ class FreeCoordinateEquations:
         if self.lag is not None:
             out.append(self.lag.derivatives(aero.circulation_qs, aero.semichord_rate,
                                             self.lag_state(y)).ravel())
+            out.append(np.asarray(aero.semichord_rate, float).ravel())
         return np.concatenate(out)
 
 
@@ -567,9 +588,9 @@ def integrate_free_aerodynamic_states(plant, source: KinematicsSource, joint_nam
     :class:`~flight_systems.util.limits.Deadline` checked (and logging progress) at every
     derivative; lag_state: with a Wagner lag in ``settings``, its states (N, k) at t[0]
     [m²/s] (None: zero), integrated with the free coordinates (:class:`FreeCoordinateEquations`).
-    Returns {"states": (n, nq + nv) plant states at t, "lag_states" (n, N, k) or None,
-    "rhs_evaluations", "unconverged_wake": None or (first t [s], largest last change [m/s],
-    count)}. SI units.
+    Returns {"states": (n, nq + nv) plant states at t, "lag_states" (n, N, k) and
+    "distances" (n, N) [semichords from t[0]] or None, "rhs_evaluations",
+    "unconverged_wake": None or (first t [s], largest last change [m/s], count)}. SI units.
     """
     from pydrake.multibody.tree import JacobianWrtVariable
     from scipy.integrate import solve_ivp
@@ -651,6 +672,6 @@ def integrate_free_aerodynamic_states(plant, source: KinematicsSource, joint_nam
     states[:, eq.qp], states[:, nq + eq.vp] = qd[:, cols], vd[:, cols]
     states[:, eq.qf], states[:, nq + eq.vf] = sol.y[:eq.qf.size].T, sol.y[eq.qf.size:eq.nf].T
     return {"states": states, "rhs_evaluations": int(sol.nfev),
-            "lag_states": (None if lag is None
-                           else sol.y[eq.nf:].T.reshape((t.size,) + eq.lag_shape)),
+            "lag_states": None if lag is None else eq.lag_state(sol.y.T),
+            "distances": None if lag is None else eq.distance(sol.y.T),
             "unconverged_wake": state["unconverged"]}

@@ -16,6 +16,7 @@ from ..aerodynamics.evaluation import evaluate_surfaces
 from ..aerodynamics.instant import InstantLoads
 from ..aerodynamics.surfaces import FORCE_COMPONENTS, POWER_COMPONENTS, SurfaceMotion
 from ..aerodynamics.system import BladeElementAerodynamics
+from ..aerodynamics.terms import settle_lag
 from ..dynamics.driver import TORQUE_PARTS, joint_indices
 from ..dynamics.held_tree import HeldTree, unsupported_joints
 from ..kinematics import KinematicsSource
@@ -428,8 +429,11 @@ def free_batch_series(model: Model, source, condition, t, accuracy: float,
     Diagram. With a Wagner lag (``circulation_lag``) its states are integrated with the free
     coordinates, dy/dt of :meth:`~flight_systems.aerodynamics.terms.WagnerLag.derivatives`
     along the free body's own element velocities, starting from rest or (``wagner_start =
-    "periodic"``) at the held body's periodic states (:func:`periodic_lag_state`, as the
-    Diagram starts them); ``extra["lag_states"]`` holds them at ``t`` (n, N_total, k)."""
+    "periodic"``, ``t`` uniform over whole periods) at the start that this free wingbeat
+    brings back to itself (:func:`~flight_systems.aerodynamics.terms.settle_lag` from the held
+    body's periodic states, :func:`periodic_lag_state`: two or three integrations);
+    ``extra["lag_states"]`` holds them at ``t`` (n, N_total, k), ``extra["lag_periodicity"]``
+    the settled start's last move (None from rest)."""
     from pydrake.multibody.math import SpatialVelocity
     from pydrake.multibody.tree import JacobianWrtVariable, MultibodyForces
     from pydrake.math import RigidTransform
@@ -533,12 +537,31 @@ def free_batch_series(model: Model, source, condition, t, accuracy: float,
         vdot, loads = accelerations(tk, y)
         return eq.rates(vdot, y, loads[4])
 
-    y0 = eq.start(None if lag is None or lag.start != "periodic" else
-                  periodic_lag_state(model, source, condition, t, vertical_force))
-    sol = solve_ivp(rhs, (t[0], t[-1]), y0, method=integrator, t_eval=t, rtol=accuracy,
-                    atol=accuracy * 1e-3)
-    if not sol.success:
-        raise ValueError(f"the free-body integration of {model.name!r} failed: {sol.message}")
+    def integrate(y0, times):
+        sol = solve_ivp(rhs, (times[0], times[-1]), y0, method=integrator, t_eval=times,
+                        rtol=accuracy, atol=accuracy * 1e-3)
+        if not sol.success:
+            raise ValueError(f"the free-body integration of {model.name!r} failed: "
+                             f"{sol.message}")
+        return sol
+
+    y0 = eq.start()
+    if lag is not None and lag.start == "periodic":
+        # the free orbit's own periodic lag over the whole periods t samples (one step past
+        # its last sample), from the held body's (settle_lag)
+        span = np.append(t, t[-1] + (t[1] - t[0]))
+
+        def run(start):
+            sol = integrate(eq.restart(y0, start), span)
+            return eq.lag_state(sol.y[:, -1]), eq.distance(sol.y[:, -1]), sol
+
+        sol, _, lag_change = settle_lag(
+            lag, run, periodic_lag_state(model, source, condition, t, vertical_force),
+            tolerance=accuracy, accuracy=accuracy,
+            what=f"the free-body wingbeat of {model.name!r}")
+        sol.t, sol.y = sol.t[:-1], sol.y[:, :-1]
+    else:
+        sol, lag_change = integrate(y0, t), None
     n, J = t.size, len(names)
     out = {"torque": np.empty((n, J)), "parts": {k: np.empty((n, J)) for k in TORQUE_PARTS},
            "surface_force": np.empty((len(surfaces), n, 3)),
@@ -564,7 +587,8 @@ def free_batch_series(model: Model, source, condition, t, accuracy: float,
         states[k] = np.concatenate([q, v])
     out["extra"] = {"state": states, "rhs_evaluations": sol.nfev, "tracking_error_rad": 0.0}
     if lag is not None:
-        out["extra"]["lag_states"] = sol.y[eq.nf:].T.reshape((n,) + eq.lag_shape)
+        out["extra"]["lag_states"] = eq.lag_state(sol.y.T)
+        out["extra"]["lag_periodicity"] = lag_change
     return out
 
 
@@ -811,7 +835,12 @@ def diagram_series(model: Model, source, condition, body: str, t, frequency,
         ctx = wd.diagram.CreateDefaultContext()
         states = prescribed_states(wd.plant, model, source, t)
         extra, aero_states = {}, None
-    elif body != "held" and free_integrator == "free_coordinates":
+    else:
+        ctx = None
+    free_start = None   # the free orbit's own periodic lag start, when the lag asks for one
+    settle = (body != "held" and lagged
+              and wd.aerodynamics.settings.circulation_lag.start == "periodic")
+    if ctx is None and body != "held" and (free_integrator == "free_coordinates" or settle):
         from ..dynamics.free_flight import integrate_free_aerodynamic_states
 
         plant = wd.plant
@@ -823,34 +852,58 @@ def diagram_series(model: Model, source, condition, body: str, t, frequency,
             condition.angular_velocity_W, condition.flight_velocity))
         twist = bool(model.twist_channels) and source.twist_count == model.twist_channels
         aero = wd.aerodynamics
-        # a lag starts where the Diagram's own state does (build_diagram: rest or periodic)
+        lag = aero.settings.circulation_lag if lagged else None
+
+        def fast(times, lag_start):
+            return integrate_free_aerodynamic_states(
+                plant, source, model.joint_names, times,
+                surfaces=aero.surfaces if aero is not None else [],
+                segments=aero.body_segments if aero is not None else [],
+                settings=aero.settings if aero is not None else None, root=root,
+                accuracy=accuracy, x0=plant.GetPositionsAndVelocities(pctx),
+                twist=source.twist if twist else None, vertical_force=vertical_force,
+                # its progress every PROGRESS_SECONDS (this module's name: a test shortens it)
+                deadline=Deadline(simulation_deadline().seconds, "time_budget",
+                                  progress_every=PROGRESS_SECONDS),
+                what=f"the {body} body's wingbeat of {model.name!r}", lag_state=lag_start)
+
+        # a lag starts where the Diagram's own state does (build_diagram: rest or the held
+        # body's periodic state) and, periodic, settles at the free orbit's own (settle_lag,
+        # over the whole periods t samples, one step past its last sample)
         lag0 = (aero.GetMyContextFromRoot(wd.diagram.CreateDefaultContext())
-                .get_continuous_state_vector().CopyToVector() if lagged else None)
-        run = integrate_free_aerodynamic_states(
-            plant, source, model.joint_names, t,
-            surfaces=aero.surfaces if aero is not None else [],
-            segments=aero.body_segments if aero is not None else [],
-            settings=aero.settings if aero is not None else None, root=root,
-            accuracy=accuracy, x0=plant.GetPositionsAndVelocities(pctx),
-            twist=source.twist if twist else None, vertical_force=vertical_force,
-            # its progress every PROGRESS_SECONDS (this module's name: a test shortens it)
-            deadline=Deadline(simulation_deadline().seconds, "time_budget",
-                              progress_every=PROGRESS_SECONDS),
-            what=f"the {body} body's wingbeat of {model.name!r}",
-            lag_state=None if lag0 is None else lag0.reshape(-1, aero.settings.circulation_lag
-                                                             .states_per_element))
-        states = run["states"]
-        aero_states = (None if run["lag_states"] is None
-                       else [x.ravel() for x in run["lag_states"]])
-        extra = {"rhs_evaluations": run["rhs_evaluations"]}
-        if aero is not None and run["unconverged_wake"] is not None:
-            aero.unconverged_wake = run["unconverged_wake"]
-        ctx = wd.diagram.CreateDefaultContext()
-    else:
+                .get_continuous_state_vector().CopyToVector()
+                .reshape(-1, lag.states_per_element) if lagged else None)
+        if settle:
+            span = np.append(t, t[-1] + (t[1] - t[0]))
+
+            def one(start):
+                r = fast(span, start)
+                return r["lag_states"][-1], r["distances"][-1], r
+
+            run, free_start, _ = settle_lag(lag, one, lag0, tolerance=accuracy,
+                                            accuracy=accuracy,
+                                            what=f"the {body} body's wingbeat of {model.name!r}")
+            run = {**run, "states": run["states"][:-1], "lag_states": run["lag_states"][:-1]}
+        else:
+            run = fast(t, lag0)
+        if free_integrator == "free_coordinates":
+            states = run["states"]
+            aero_states = (None if run["lag_states"] is None
+                           else [x.ravel() for x in run["lag_states"]])
+            extra = {"rhs_evaluations": run["rhs_evaluations"]}
+            if run["lag_states"] is not None:
+                extra["lag_states"] = run["lag_states"]
+            if aero is not None and run["unconverged_wake"] is not None:
+                aero.unconverged_wake = run["unconverged_wake"]
+            ctx = wd.diagram.CreateDefaultContext()
+    if ctx is None:   # Drake's Simulator on the whole Diagram
         sim = Simulator(wd.diagram)
         ctx = sim.get_mutable_context()
         plant = wd.plant
         pctx = plant.GetMyMutableContextFromRoot(ctx)
+        if free_start is not None:
+            wd.aerodynamics.GetMyMutableContextFromRoot(ctx).SetContinuousState(
+                free_start.ravel())
         if body != "held":   # held with a Wagner lag: integrate the lag's state too
             root = plant.GetBodyByName(model.description.root)
             plant.SetFreeBodyPose(pctx, root, RigidTransform(condition.X_WB().rotation(),

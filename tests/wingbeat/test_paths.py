@@ -99,10 +99,11 @@ def test_free_paths_carry_the_lag_as_the_simulator_does():
     batch path (scipy DOP853 on the free coordinates and Wagner's states) and the Diagram's
     default route (scipy RK45, the same equations, the Diagram's own lag start) against
     Drake's Simulator on the whole Diagram (RK5; the lag as the aerodynamics system's
-    continuous state: a second implementation of its equations). Measured on this
-    hummingbird against the Simulator: forces 1.4e-4 (batch) and 3.8e-4 (Diagram, rtol 1e-6)
-    of the peak apart, the body's path 4.3e-7 and 5.2e-7 m of its 1.4 mm; the lag is 27 % of
-    the peak force."""
+    continuous state: a second implementation of its equations), all three starting the lag
+    where the free wingbeat brings it back to (settle_lag; the Simulator from the default
+    route's). Measured on this hummingbird against the Simulator: forces 1.4e-4 (batch) and
+    4.5e-4 (Diagram, rtol 1e-6) of the peak apart, the body's path 4.4e-7 and 5.1e-7 m of its
+    1.4 mm; the lag is 27 % of the peak force."""
     from flight_systems.wingbeat import paths
     from flight_systems.wingbeat.pipeline import (FlightCondition, induced_power_force,
                                                   kinematics_and_experiment, simulate)
@@ -130,3 +131,12 @@ def test_free_paths_carry_the_lag_as_the_simulator_does():
     for got in (batch.body_position, fast["body_position"]):
         np.testing.assert_allclose(got, ref["body_position"], rtol=0, atol=1e-2 * path)
     assert fast["extra"]["tracking_error_rad"] == 0.0 < ref["extra"]["tracking_error_rad"]
+    # the lag starts where this free wingbeat brings it back (settle_lag), not at the held
+    # body's periodic state: measured 4.3 % of the largest state apart here
+    held = paths.periodic_lag_state(m, src, c, t, trace)
+    free = batch.extra["lag_states"][0]
+    assert np.max(np.abs(free - held)) > 1e-3 * np.max(np.abs(held))
+    assert batch.extra["lag_periodicity"] <= 1e-5
+    # settled apart, each to what its integration resolves (rtol 1e-6: 1.1e-4; measured 8.9e-5)
+    np.testing.assert_allclose(fast["extra"]["lag_states"][0], free, rtol=0,
+                               atol=1e-3 * np.max(np.abs(free)))
