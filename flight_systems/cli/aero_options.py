@@ -1,5 +1,5 @@
 """The ``--aero KEY=VALUE`` option of the subcommands that run a model's aerodynamics
-(``wingbeat``, ``hover``, ``trim``, ``cockatoo``): any ``[aerodynamics]`` key of the model
+(``wingbeat``, ``hover``, ``trim``, ``hover-control``, ``cockatoo``): any ``[aerodynamics]`` key of the model
 file, set on the loaded model by :meth:`flight_systems.models.model.Model.with_aerodynamics`
 and validated as the file is (README, "Aerodynamic terms", lists the keys).
 

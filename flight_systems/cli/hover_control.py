@@ -7,6 +7,7 @@ from __future__ import annotations
 import math
 
 from ..util import safejson
+from .aero_options import add_aero_option, with_aero
 from .common import add_output_options, check_output_paths, new_figure, write_outputs
 
 
@@ -24,6 +25,7 @@ def add_hover_control(sub):
     p.add_argument("--perturb-pitch", type=float, default=5.0,
                    help="start offset in pitch [deg], nose up")
     p.add_argument("--accuracy", type=float, default=1e-8, help="integrator rtol")
+    add_aero_option(p)
     add_output_options(p, json_option=True)
     p.set_defaults(run=run_hover_control)
 
@@ -34,7 +36,11 @@ def run_hover_control(args):
     check_output_paths(args)
     if not math.isfinite(args.perturb_pitch):
         raise ValueError(f"--perturb-pitch {args.perturb_pitch!r} is not allowed: give degrees")
-    r = simulate(model=args.model, kinematics=args.kinematics, wingbeats=args.wingbeats,
+    model = args.model
+    if args.aero:
+        from ..models.model import load_model
+        model = with_aero(load_model(args.model), args.aero)
+    r = simulate(model=model, kinematics=args.kinematics, wingbeats=args.wingbeats,
                  perturb_x=args.perturb_x, perturb_z=args.perturb_z,
                  perturb_pitch=math.radians(args.perturb_pitch), accuracy=args.accuracy)
     s = r.summary()

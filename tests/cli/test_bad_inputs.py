@@ -67,6 +67,7 @@ CLI_CASES = [
     (["wingbeat", "--model", MODEL, "--aero", "force_point=leading_edge"], "force_point"),
     (["hover", "--aero", "rotational=maybe"], "rotational"),
     (["trim", "--aero", "air_density=-1"], "air_density"),
+    (["hover-control", "--aero", "circulation_lag=wagner"], "circulation_lag"),
     (["cockatoo", "--aero", "lifting_line_form=weissinger"], "lifting_line_form"),
     (["wingbeat", "--model", "bombus_terrestris", "--induced-power", "weight_trace"],
      "induced_power"),
