@@ -904,7 +904,7 @@ def diagram_series(model: Model, source, condition, body: str, t, frequency,
         if free_start is not None:
             wd.aerodynamics.GetMyMutableContextFromRoot(ctx).SetContinuousState(
                 free_start.ravel())
-        if body != "held":   # held with a Wagner lag: integrate the lag's state too
+        if body != "held":   # the free body's initial pose and velocity
             root = plant.GetBodyByName(model.description.root)
             plant.SetFreeBodyPose(pctx, root, RigidTransform(condition.X_WB().rotation(),
                                                              np.zeros(3)))
