@@ -79,6 +79,13 @@ class FreeCycle:
             else 1.0
         self._plants = {}
         self._parts = (MultibodyPlant, MultibodyForces)
+        #: the model's :class:`~flight_systems.aerodynamics.terms.WagnerLag`, or None; and
+        #: (N_total, k), the Wagner states of one run ((0, 0) without a lag)
+        self.lag = (model.aero_settings().circulation_lag if model.description.surfaces
+                    else None)
+        self.lag_shape = ((0, 0) if self.lag is None else
+                          (sum(s.count for s in model.lifting_surfaces()),
+                           self.lag.states_per_element))
 
     def _plant(self, body_pitch: float):
         """The plant for a body angle (built once per angle)."""
@@ -108,20 +115,6 @@ class FreeCycle:
         self._plants[key] = out
         return out
 
-    @property
-    def lag(self):
-        """The model's :class:`~flight_systems.aerodynamics.terms.WagnerLag`, or None."""
-        if not self.model.description.surfaces:
-            return None
-        return self.model.aero_settings().circulation_lag
-
-    def lag_shape(self) -> tuple:
-        """(N_total, k): the Wagner states of one run (elements, states per element);
-        (0, 0) without a lag."""
-        lag = self.lag
-        if lag is None:
-            return (0, 0)
-        return (sum(s.count for s in self.model.lifting_surfaces()), lag.states_per_element)
 
     def held_lag_starts(self, sources, frequencies, body_pitch: float, v0s) -> np.ndarray:
         """Wagner states (K, N_total, k) [m²/s] at t = 0 of each run's wingbeat with the
@@ -181,8 +174,8 @@ class FreeCycle:
         world = plant.world_frame()
         q, v = plant.GetDefaultPositions().copy(), np.zeros(nv)
         f = np.asarray(frequencies, float)
-        lag = settings.circulation_lag if settings is not None and surfaces else None
-        N, kl = self.lag_shape()
+        lag = self.lag
+        N, kl = self.lag_shape
         nl = N * kl + N if lag is not None else 0   # lag states and distances per run
         m = 2 * k + 3 + nl
         nb = len(bodies)

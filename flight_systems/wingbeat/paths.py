@@ -547,18 +547,13 @@ def free_batch_series(model: Model, source, condition, t, accuracy: float,
 
     y0 = eq.start()
     if lag is not None and lag.start == "periodic":
-        # the free orbit's own periodic lag over the whole periods t samples (one step past
-        # its last sample), from the held body's (settle_lag)
-        span = np.append(t, t[-1] + (t[1] - t[0]))
-
-        def run(start):
+        def run(span, start):
             sol = integrate(eq.restart(y0, start), span)
             return eq.lag_state(sol.y[:, -1]), eq.distance(sol.y[:, -1]), sol
 
-        sol, _, lag_change = settle_lag(
-            lag, run, periodic_lag_state(model, source, condition, t, vertical_force),
-            tolerance=accuracy, accuracy=accuracy,
-            what=f"the free-body wingbeat of {model.name!r}")
+        sol, _, lag_change = settle_free_lag(
+            lag, run, periodic_lag_state(model, source, condition, t, vertical_force), t,
+            accuracy, f"the free-body wingbeat of {model.name!r}")
         sol.t, sol.y = sol.t[:-1], sol.y[:, :-1]
     else:
         sol, lag_change = integrate(y0, t), None
@@ -590,6 +585,19 @@ def free_batch_series(model: Model, source, condition, t, accuracy: float,
         out["extra"]["lag_states"] = eq.lag_state(sol.y.T)
         out["extra"]["lag_periodicity"] = lag_change
     return out
+
+
+def settle_free_lag(lag, run, start, t, accuracy: float, what: str):
+    """The free body's periodic Wagner start over the whole periods that the uniform samples
+    ``t`` cover, closing one step past the last (as
+    :meth:`~flight_systems.aerodynamics.terms.WagnerLag.periodic_states` closes the held
+    body's): :func:`~flight_systems.aerodynamics.terms.settle_lag` from ``start`` (N, k),
+    ``run(span, start)`` integrating over span = t and t[-1] + Δt and returning (end
+    states, distances, result), to the integration's ``accuracy``. Returns settle_lag's
+    (result, start, change)."""
+    span = np.append(t, t[-1] + (t[1] - t[0]))
+    return settle_lag(lag, lambda y: run(span, y), start, tolerance=accuracy,
+                      accuracy=accuracy, what=what)
 
 
 def free_plant(model: Model, condition):
@@ -868,21 +876,17 @@ def diagram_series(model: Model, source, condition, body: str, t, frequency,
                 what=f"the {body} body's wingbeat of {model.name!r}", lag_state=lag_start)
 
         # a lag starts where the Diagram's own state does (build_diagram: rest or the held
-        # body's periodic state) and, periodic, settles at the free orbit's own (settle_lag,
-        # over the whole periods t samples, one step past its last sample)
+        # body's periodic state) and, periodic, settles at the free orbit's own
         lag0 = (aero.GetMyContextFromRoot(wd.diagram.CreateDefaultContext())
                 .get_continuous_state_vector().CopyToVector()
                 .reshape(-1, lag.states_per_element) if lagged else None)
         if settle:
-            span = np.append(t, t[-1] + (t[1] - t[0]))
-
-            def one(start):
+            def one(span, start):
                 r = fast(span, start)
                 return r["lag_states"][-1], r["distances"][-1], r
 
-            run, free_start, _ = settle_lag(lag, one, lag0, tolerance=accuracy,
-                                            accuracy=accuracy,
-                                            what=f"the {body} body's wingbeat of {model.name!r}")
+            run, free_start, _ = settle_free_lag(
+                lag, one, lag0, t, accuracy, f"the {body} body's wingbeat of {model.name!r}")
             run = {**run, "states": run["states"][:-1], "lag_states": run["lag_states"][:-1]}
         else:
             run = fast(t, lag0)

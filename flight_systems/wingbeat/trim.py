@@ -48,7 +48,9 @@ state returns, the lag's too: over one wingbeat the lag obeys a linear equation 
 orbit (y(T) = e^(−D) y(0) + P, :class:`~flight_systems.aerodynamics.terms.WagnerLag`), so
 each integration is repeated from the start that equation makes periodic
 (:meth:`~flight_systems.aerodynamics.terms.WagnerLag.periodic_start`) until that start moves
-by at most ``tolerance`` of the largest lag state (the orbit moves a little with it); the
+by at most ``tolerance`` of the largest lag state, or what the integration resolves if that
+is coarser (:func:`~flight_systems.aerodynamics.terms.lag_settled`; the orbit moves a little
+with the start); the
 first integration of a solve starts at the held body's periodic lag, the later ones at the
 last solution's. ``lag_periodicity`` of the result is that last change.
 
